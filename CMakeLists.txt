@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.16...3.25)
+project(demoseg VERSION 0.1.0 DESCRIPTION "Perception for autonomous indoor-demolition robots" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BUILD_SHARED_LIBS "Build demoseg as shared libraries" ON)
+option(DEMOSEG_BUILD_TOOLS "Build the demoseg command-line tool" ON)
+option(DEMOSEG_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(DEMOSEG_BUILD_EXAMPLES "Build the example programs" ON)
+option(DEMOSEG_BUILD_BENCHMARKS "Build the benchmark executables" ON)
+option(DEMOSEG_WITH_KINECT "Build the optional demoseg::kinect adapter (libfreenect)" OFF)
+option(DEMOSEG_WITH_YOUBOT "Build the optional demoseg::youbot adapter (ROS 1)" OFF)
+option(DEMOSEG_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(DemosegWarnings)
+include(DemosegDependencies)
+
+# Relocatable install: the tool finds libdemoseg_* next to it in ../lib.
+file(RELATIVE_PATH _rel "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}")
+set(CMAKE_INSTALL_RPATH "$ORIGIN/${_rel}")
+
+if(DEMOSEG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+configure_file(cmake/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/demoseg/version.hpp" @ONLY)
+
+add_subdirectory(src)
+
+if(DEMOSEG_WITH_KINECT)
+  message(STATUS "demoseg: DEMOSEG_WITH_KINECT is reserved; the Kinect adapter is not implemented yet (issue 9)")
+endif()
+if(DEMOSEG_WITH_YOUBOT)
+  message(STATUS "demoseg: DEMOSEG_WITH_YOUBOT is reserved; the youBot adapter is not implemented yet (issue 10)")
+endif()
+
+if(DEMOSEG_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(DEMOSEG_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(DEMOSEG_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# ---- install + package config -------------------------------------------------------------------------
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/demoseg DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/demoseg/version.hpp"
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/demoseg)
+set(DEMOSEG_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/demoseg)
+install(EXPORT demosegTargets NAMESPACE demoseg:: DESTINATION ${DEMOSEG_CMAKE_DIR})
+configure_package_config_file(cmake/demosegConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/demosegConfig.cmake"
+                              INSTALL_DESTINATION ${DEMOSEG_CMAKE_DIR})
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/demosegConfigVersion.cmake"
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/demosegConfig.cmake"
+              "${CMAKE_CURRENT_BINARY_DIR}/demosegConfigVersion.cmake"
+              cmake/DemosegPclDeps.cmake
+        DESTINATION ${DEMOSEG_CMAKE_DIR})

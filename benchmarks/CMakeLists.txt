@@ -1,0 +1,1 @@
+# Benchmark executables (speed and memory are measured here, never in timed tests).

@@ -1,0 +1,5 @@
+# Example programs, built against the in-tree targets. examples/consumer is a separate, external project
+# (configured by a test against an installed demoseg) and is not added here.
+add_executable(read_dataset read_dataset.cpp)
+target_link_libraries(read_dataset PRIVATE demoseg::core)
+demoseg_set_warnings(read_dataset)

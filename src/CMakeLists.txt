@@ -1,0 +1,35 @@
+# demoseg::core: every module of the library proper (core, io, and later registration, segmentation, change,
+# planning, hri, eval). One shared library keeps linking simple for consumers; heavy dependencies that no
+# public header needs (OctoMap, CGAL, libpng, nlohmann-json) stay PRIVATE.
+add_library(demoseg_core
+  core/types.cpp
+  core/version.cpp
+  io/png.cpp
+  io/text.cpp
+  io/trajectory.cpp
+  io/dataset.cpp
+  io/backproject.cpp
+  io/cloud_io.cpp
+)
+add_library(demoseg::core ALIAS demoseg_core)
+set_target_properties(demoseg_core PROPERTIES EXPORT_NAME core OUTPUT_NAME demoseg_core
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(demoseg_core
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+         $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(demoseg_core SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_compile_definitions(demoseg_core PUBLIC ${PCL_DEFINITIONS})
+target_link_libraries(demoseg_core
+  PUBLIC Eigen3::Eigen pcl_common pcl_io pcl_kdtree pcl_search pcl_filters pcl_features pcl_keypoints
+         pcl_registration pcl_sample_consensus pcl_segmentation pcl_octree pcl_surface
+  PRIVATE PNG::PNG nlohmann_json::nlohmann_json octomap octomath CGAL::CGAL)
+target_compile_features(demoseg_core PUBLIC cxx_std_17)
+demoseg_set_warnings(demoseg_core)
+install(TARGETS demoseg_core EXPORT demosegTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(DEMOSEG_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()

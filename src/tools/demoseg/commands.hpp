@@ -1,0 +1,12 @@
+#pragma once
+// Each subcommand registers itself on the app and sets `run` to the function main() calls when it was chosen.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace demoseg::tool {
+
+using Runner = std::function<int()>;
+
+void addInfo(CLI::App& app, Runner& run);
+
+}  // namespace demoseg::tool

@@ -1,0 +1,32 @@
+// The `demoseg` command-line tool: git-style subcommands over the library. Errors from the library are
+// printed as "demoseg <command>: error: <what, where, why>" with exit code 1; usage errors exit with 2.
+#include <iostream>
+
+#include "commands.hpp"
+#include "demoseg/core/error.hpp"
+#include "demoseg/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"demoseg " + std::string(demoseg::version_string()) +
+               ": perception for autonomous indoor-demolition robots (segmentation plane, obstacles, change "
+               "detection)"};
+  app.set_version_flag("--version", std::string("demoseg ") + demoseg::version_string());
+  app.require_subcommand(1);
+  demoseg::tool::Runner run;
+  demoseg::tool::addInfo(app, run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  const std::string name = app.get_subcommands().empty() ? "" : app.get_subcommands().front()->get_name();
+  try {
+    return run ? run() : 2;
+  } catch (const demoseg::Error& e) {
+    std::cerr << "demoseg " << name << ": error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "demoseg " << name << ": internal error: " << e.what() << "\n";
+    return 3;
+  }
+}

@@ -1,0 +1,19 @@
+include(Catch)
+add_library(demoseg_test_main OBJECT test_main.cpp)
+target_link_libraries(demoseg_test_main PUBLIC Catch2::Catch2)
+
+add_executable(demoseg_tests
+  test_types.cpp
+  test_png.cpp
+  test_trajectory.cpp
+  test_dataset.cpp
+  test_cloud_io.cpp
+)
+target_link_libraries(demoseg_tests PRIVATE demoseg_test_main demoseg::core Catch2::Catch2)
+target_compile_definitions(demoseg_tests PRIVATE
+  DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  DEMOSEG_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+demoseg_set_warnings(demoseg_tests)
+catch_discover_tests(demoseg_tests TEST_PREFIX "unit: " PROPERTIES LABELS unit)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/ToolTests.cmake)

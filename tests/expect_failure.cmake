@@ -1,0 +1,10 @@
+# Runs CMD with ARGS and checks it fails with exit code EXPECT_RC and a stderr containing EXPECT_ERR.
+execute_process(COMMAND ${CMD} ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL EXPECT_RC)
+  message(FATAL_ERROR "expected exit code ${EXPECT_RC}, got ${rc}\nstdout: ${out}\nstderr: ${err}")
+endif()
+string(FIND "${err}" "${EXPECT_ERR}" pos)
+if(pos EQUAL -1)
+  message(FATAL_ERROR "stderr does not contain '${EXPECT_ERR}':\n${err}")
+endif()
+message(STATUS "ok: exit ${rc}, stderr: ${err}")
