@@ -30,6 +30,15 @@ install(TARGETS demoseg_core EXPORT demosegTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+# Each module folder owns a CMakeLists.txt that adds its sources to demoseg_core with target_sources()
+# (registration, segmentation, change, ...) or defines its own library (sim: demoseg::sim, kept out of the
+# core's include path and link line).
+foreach(module registration segmentation change eval planning robot hri sim)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
+    add_subdirectory(${module})
+  endif()
+endforeach()
+
 if(DEMOSEG_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
