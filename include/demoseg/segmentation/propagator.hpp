@@ -1,0 +1,110 @@
+#pragma once
+// The segmentation-plane propagator (paper Sect. 4.3-4.5, Fig. 4). Frame 0: RANSAC finds the wall while it
+// is intact. Every later frame: register it to a reference frame (the previous one: "naive"; the first
+// one: "refined"), carry the plane along, classify every point, fit obstacle primitives and, with feedback,
+// replace the plane by the one the matched obstacles lie on.
+//
+//   Propagator prop(variantParams("odom-refined"));
+//   for (each frame) { FrameResult r = prop.process(*cloud, camera, odometry_pose, t); use r.plane, ... }
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <pcl/point_cloud.h>
+
+#include "demoseg/core/image.hpp"
+#include "demoseg/core/scan.hpp"
+#include "demoseg/registration/preprocess.hpp"
+#include "demoseg/registration/registration.hpp"
+#include "demoseg/segmentation/classify.hpp"
+#include "demoseg/segmentation/feedback.hpp"
+#include "demoseg/segmentation/obstacles.hpp"
+#include "demoseg/segmentation/wall_plane.hpp"
+
+namespace demoseg {
+
+enum class Strategy { Naive, Refined };
+
+struct PropagatorParams {
+  Strategy strategy = Strategy::Refined;
+  std::string aligner = "odometry";       ///< a name from initialAlignerNames()
+  std::string refiner = "projective-icp"; ///< a name from refinerNames()
+  bool feedback = false;
+  FeedbackParams feedback_params;
+  // A registration is declared lost (the frame keeps the last good reference) when:
+  double min_overlap_fraction = 0.25;  ///< of the source samples, projecting onto valid reference pixels
+  double min_inlier_fraction = 0.45;   ///< of the projectable samples, consistent with the reference surface
+  double max_correction_m = 0.2;       ///< refinement moved the initial guess farther than this: divergence
+  double max_correction_deg = 10.0;
+  std::size_t min_valid_points = 2000; ///< a frame with fewer readings cannot be registered
+  ScanParams scan;
+  WallPlaneParams wall;
+  ClassifyParams classify;
+  ObstacleParams obstacles;
+  RegistrationParams registration;
+  /// Propagates `seed` to every randomized stage (RANSAC planes and cylinders, SAC-IA).
+  void setSeed(std::uint64_t seed);
+};
+
+/// The four variants of the paper's Table 1: "sac-ia", "odom-naive", "odom-naive-nofeedback", "odom-refined".
+PropagatorParams variantParams(const std::string& variant);
+std::vector<std::string> variantNames();
+
+enum class FrameStatus { Ok, Feedback, Lost };
+const char* toString(FrameStatus s);
+
+struct FrameResult {
+  std::size_t index = 0;
+  FrameStatus status = FrameStatus::Ok;
+  std::string message;              ///< why a frame is lost, or what feedback did
+  Plane plane;                      ///< segmentation plane in this frame's camera coordinates
+  LabelImage labels;                ///< dataset codes, full resolution
+  ClassifyStats counts;
+  std::vector<Obstacle> obstacles;  ///< in this frame's camera coordinates
+  std::size_t matched_obstacles = 0;
+  Pose pose = Pose::Identity();     ///< estimated camera pose relative to frame 0 (camera k -> camera 0)
+  Pose initial_guess = Pose::Identity();  ///< the aligner's T_reference_frame
+  Pose registration = Pose::Identity();   ///< the refined T_reference_frame
+  std::size_t reference_index = 0;
+  double fitness_m = 0.0;           ///< RMS point-to-plane residual against the reference (0 on frame 0)
+  double inlier_fraction = 1.0;
+  double overlap_fraction = 1.0;
+  double time_ms = 0.0;
+  std::map<std::string, double> stages_ms;
+};
+
+class Propagator {
+ public:
+  explicit Propagator(PropagatorParams params = variantParams("odom-refined"));
+  ~Propagator();
+  Propagator(Propagator&&) noexcept;
+  Propagator& operator=(Propagator&&) noexcept;
+
+  /// Processes the next frame (an organized cloud on the `camera` grid, with its odometry pose,
+  /// camera-to-world). Throws DataError if the first frame has no wall plane; later failures are a `Lost`
+  /// status, never an exception. Explicitly instantiated for pcl::PointXYZ and pcl::PointXYZRGB.
+  template <typename PointT>
+  FrameResult process(const pcl::PointCloud<PointT>& cloud, const CameraIntrinsics& camera,
+                      const Pose& odometry = Pose::Identity(), double timestamp = 0.0);
+  /// The same, on an already prepared view.
+  FrameResult process(ScanView view);
+
+  /// Forgets every frame; the next one is a first frame again.
+  void reset();
+  std::size_t framesProcessed() const;
+  const PropagatorParams& params() const;
+  /// The obstacles of the world model (found on frame 0), in frame-0 coordinates.
+  const std::vector<Obstacle>& worldObstacles() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
+/// First-frame logic on a single organized cloud: plane, labels and obstacles (`demoseg segment --cloud`).
+template <typename PointT>
+FrameResult segmentSingle(const pcl::PointCloud<PointT>& cloud, const CameraIntrinsics& camera,
+                          const PropagatorParams& params = variantParams("odom-refined"));
+
+}  // namespace demoseg

@@ -1,0 +1,75 @@
+#pragma once
+// First-frame wall detection (paper Sect. 4.3): while the wall is still intact it is the plane the robot
+// faces. Not simply the plane with most points: after voxel downsampling a room wall 1.5 m behind (or the
+// floor) can outnumber the target wall, so candidates from sequential RANSAC are filtered by how squarely
+// they face the camera and the nearest well-supported one wins.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "demoseg/core/noise.hpp"
+#include "demoseg/core/scan.hpp"
+
+namespace demoseg {
+
+struct WallPlaneParams {
+  double candidate_band_m = 0.01;   ///< RANSAC inlier band: brick-face unevenness (~5 mm) plus noise at 1-2 m
+  double refine_k_sigma = 3.0;      ///< final inlier band, in sensor sigma at each point's depth
+  double refine_floor_m = 0.003;    ///< ... but never tighter than the wall's own unevenness
+  int iterations = 400;             ///< per candidate; 3-point samples, >99.9 % success at 30 % inliers
+  int max_candidates = 4;
+  double min_support_fraction = 0.08;  ///< of the voxel samples
+  std::size_t min_support_points = 200;
+  double max_facing_angle_deg = 35.0;  ///< the robot approaches and aligns to the wall (paper Sect. 2.2)
+  std::uint64_t seed = 1;
+};
+
+/// 2-D coordinates on a plane: origin on the plane, e1 and e2 orthonormal in it.
+struct PlaneFrame {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d e1 = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d e2 = Eigen::Vector3d::UnitY();
+  Eigen::Vector2d to2d(const Eigen::Vector3d& p) const { return {e1.dot(p - origin), e2.dot(p - origin)}; }
+  Eigen::Vector3d to3d(const Eigen::Vector2d& q) const { return origin + q.x() * e1 + q.y() * e2; }
+  PlaneFrame transformed(const Pose& T) const;
+};
+
+/// The wall's extent: a convex polygon on the plane (counter-clockwise in frame coordinates).
+struct WallRegion {
+  PlaneFrame frame;
+  std::vector<Eigen::Vector2d> polygon;
+  bool contains(const Eigen::Vector2d& q, double margin_m = 0.0) const;  ///< margin > 0 grows the polygon
+  double area() const;
+  /// Grows the region by the convex hull of itself and `points` (3-D points on or near the plane).
+  void grow(const std::vector<Eigen::Vector3d>& points);
+  WallRegion transformed(const Pose& T) const;  ///< expressed in another frame (T maps old to new)
+};
+
+struct PlaneCandidate {
+  Plane plane;
+  std::size_t support = 0;
+  double facing_angle_deg = 0.0;
+  double distance_m = 0.0;
+  bool accepted = false;
+  std::string reason;
+};
+
+struct WallPlaneResult {
+  Plane plane;                   ///< oriented toward the camera
+  WallRegion region;             ///< the inliers' extent
+  std::size_t inliers = 0;       ///< voxel samples in the final band
+  double rms_m = 0.0;            ///< of the final inliers
+  std::vector<PlaneCandidate> candidates;
+};
+
+/// Throws DataError, listing what was found, when no candidate plane faces the camera with enough support.
+WallPlaneResult detectWallPlane(const ScanView& view, const WallPlaneParams& params = {},
+                                const DepthNoiseModel& noise = {});
+
+/// Least-squares plane (PCA) through points, oriented toward the origin (the camera).
+Plane fitPlanePca(const std::vector<Eigen::Vector3d>& points, double* rms = nullptr);
+
+/// Convex hull (Andrew's monotone chain), counter-clockwise.
+std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> pts);
+
+}  // namespace demoseg

@@ -1,0 +1,7 @@
+target_sources(demoseg_core PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/wall_plane.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/classify.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/obstacles.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/feedback.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/propagator.cpp
+)

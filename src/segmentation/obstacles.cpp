@@ -1,0 +1,302 @@
+#include "demoseg/segmentation/obstacles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <random>
+
+#include <Eigen/Dense>
+
+namespace demoseg {
+namespace {
+
+struct ObstaclePoint {
+  Eigen::Vector3d p;
+  Eigen::Vector3d n;  // NaN if not estimable
+  bool has_normal = false;
+};
+
+double pointAxisDistance(const Eigen::Vector3d& x, const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+  return (x - p).cross(d).norm();
+}
+
+// Normals from the obstacle pixels alone: a window that also took in the wall behind a thin tube would
+// tilt every normal toward the wall's.
+std::vector<ObstaclePoint> obstaclePoints(const ScanView& view, const LabelImage& labels, const ObstacleParams& p,
+                                          std::vector<int>& grid, int& gw, int& gh) {
+  const int W = view.width(), H = view.height(), s = std::max(1, p.step_px);
+  gw = W / s;
+  gh = H / s;
+  grid.assign(static_cast<std::size_t>(gw) * gh, -1);
+  std::vector<ObstaclePoint> out;
+  for (int v = 0; v < gh; ++v)
+    for (int u = 0; u < gw; ++u) {
+      const int fu = u * s, fv = v * s;
+      const std::size_t i = static_cast<std::size_t>(fv) * W + fu;
+      if (labels.data[i] != kObstacle || !ScanView::valid(view.points[i])) continue;
+      const Eigen::Vector3d x = view.points[i].cast<double>();
+      const int r = std::clamp(static_cast<int>(std::lround(p.normal_radius_m * view.camera.fx / x.z())), 1, 10);
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+      int n = 0;
+      for (int dv = -r; dv <= r; ++dv)
+        for (int du = -r; du <= r; ++du) {
+          const int a = fu + du, b = fv + dv;
+          if (a < 0 || b < 0 || a >= W || b >= H) continue;
+          const std::size_t j = static_cast<std::size_t>(b) * W + a;
+          if (labels.data[j] != kObstacle || !ScanView::valid(view.points[j])) continue;
+          const Eigen::Vector3d y = view.points[j].cast<double>();
+          if ((y - x).norm() > 3.0 * p.normal_radius_m) continue;
+          mean += y;
+          S += y * y.transpose();
+          ++n;
+        }
+      ObstaclePoint op;
+      op.p = x;
+      if (n >= 6) {
+        mean /= n;
+        const Eigen::Matrix3d C = S / n - mean * mean.transpose();
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+        es.computeDirect(C);
+        Eigen::Vector3d nn = es.eigenvectors().col(0);
+        if (nn.dot(x) > 0) nn = -nn;
+        op.n = nn;
+        op.has_normal = true;
+      }
+      grid[static_cast<std::size_t>(v) * gw + u] = static_cast<int>(out.size());
+      out.push_back(op);
+    }
+  return out;
+}
+
+std::vector<std::vector<int>> clusters(const std::vector<ObstaclePoint>& pts, const std::vector<int>& grid, int gw,
+                                       int gh, const ScanView& view, const ObstacleParams& p) {
+  std::vector<int> comp(pts.size(), -1);
+  std::vector<std::vector<int>> out;
+  for (int start = 0; start < static_cast<int>(pts.size()); ++start) {
+    if (comp[start] >= 0) continue;
+    const int id = static_cast<int>(out.size());
+    out.emplace_back();
+    std::deque<int> queue{start};
+    comp[start] = id;
+    while (!queue.empty()) {
+      const int i = queue.front();
+      queue.pop_front();
+      out[id].push_back(i);
+      const int u = static_cast<int>(std::lround(view.camera.fx * pts[i].p.x() / pts[i].p.z() + view.camera.cx)) / std::max(1, p.step_px);
+      const int v = static_cast<int>(std::lround(view.camera.fy * pts[i].p.y() / pts[i].p.z() + view.camera.cy)) / std::max(1, p.step_px);
+      // Neighbours within two grid cells, joined if close in 3-D: the gap grows with the pixel footprint.
+      const double footprint = pts[i].p.z() * p.step_px / view.camera.fx;
+      const double gap = p.cluster_gap_m + 3.0 * footprint;
+      for (int dv = -2; dv <= 2; ++dv)
+        for (int du = -2; du <= 2; ++du) {
+          const int a = u + du, b = v + dv;
+          if (a < 0 || b < 0 || a >= gw || b >= gh) continue;
+          const int j = grid[static_cast<std::size_t>(b) * gw + a];
+          if (j < 0 || comp[j] >= 0) continue;
+          if ((pts[j].p - pts[i].p).norm() > gap) continue;
+          comp[j] = id;
+          queue.push_back(j);
+        }
+    }
+  }
+  return out;
+}
+
+// Cylinder from two oriented points: the axis is along n1 x n2 and passes where the two normal lines meet
+// in the plane perpendicular to it.
+bool cylinderFrom2(const ObstaclePoint& a, const ObstaclePoint& b, Cylinder& c) {
+  Eigen::Vector3d d = a.n.cross(b.n);
+  if (d.norm() < 0.1) return false;  // near-parallel normals: the axis is ill-defined
+  d.normalize();
+  auto flat = [&](const Eigen::Vector3d& v) { return v - d * d.dot(v); };
+  const Eigen::Vector3d pa = flat(a.p), pb = flat(b.p), na = flat(a.n).normalized(), nb = flat(b.n).normalized();
+  // pa + s na = pb + t nb (least squares)
+  Eigen::Matrix<double, 3, 2> A;
+  A.col(0) = na;
+  A.col(1) = -nb;
+  const Eigen::Vector2d st = A.colPivHouseholderQr().solve(pb - pa);
+  const Eigen::Vector3d axis_pt = 0.5 * (pa + st[0] * na + pb + st[1] * nb);
+  c.point = axis_pt + d * d.dot(a.p);
+  c.direction = d;
+  c.radius = 0.5 * (pointAxisDistance(a.p, c.point, d) + pointAxisDistance(b.p, c.point, d));
+  return std::isfinite(c.radius);
+}
+
+OrientedBox boundingBox(const std::vector<Eigen::Vector3d>& pts) {
+  OrientedBox box;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) C += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  box.axes = es.eigenvectors().rowwise().reverse();  // largest extent first
+  if (box.axes.determinant() < 0) box.axes.col(2) = -box.axes.col(2);
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
+  for (const auto& p : pts) {
+    const Eigen::Vector3d q = box.axes.transpose() * (p - mean);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  box.center = mean + box.axes * (0.5 * (lo + hi));
+  box.half_extents = 0.5 * (hi - lo);
+  return box;
+}
+
+}  // namespace
+
+void fitCylinderExtent(const std::vector<Eigen::Vector3d>& pts, Cylinder& c) {
+  double lo = 1e9, hi = -1e9;
+  for (const auto& p : pts) {
+    const double t = c.direction.dot(p - c.point);
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  }
+  if (lo > hi) return;
+  c.point += c.direction * (0.5 * (lo + hi));
+  c.length = hi - lo;
+}
+
+Cylinder refineCylinder(const std::vector<Eigen::Vector3d>& pts, const Cylinder& init, double* rms) {
+  // Parameters: axis point moved in the plane perpendicular to d (2), d tilted (2), radius (1).
+  Cylinder c = init;
+  c.direction.normalize();
+  for (int it = 0; it < 10; ++it) {
+    Eigen::Vector3d u = c.direction.unitOrthogonal(), w = c.direction.cross(u);
+    Eigen::Matrix<double, 5, 5> H = Eigen::Matrix<double, 5, 5>::Zero();
+    Eigen::Matrix<double, 5, 1> g = Eigen::Matrix<double, 5, 1>::Zero();
+    for (const auto& x : pts) {
+      const Eigen::Vector3d q = x - c.point;
+      const double t = q.dot(c.direction);
+      const Eigen::Vector3d radial = q - t * c.direction;
+      const double dist = radial.norm();
+      if (dist < 1e-9) continue;
+      const Eigen::Vector3d e = radial / dist;
+      const double r = dist - c.radius;
+      // d(dist)/d(point shift a) = -e.a ; d(dist)/d(direction tilt b) = -t e.b (first order)
+      Eigen::Matrix<double, 5, 1> J;
+      J << -e.dot(u), -e.dot(w), -t * e.dot(u), -t * e.dot(w), -1.0;
+      H += J * J.transpose();
+      g += J * r;
+    }
+    H.diagonal().array() += 1e-12;
+    const Eigen::Matrix<double, 5, 1> dx = -H.ldlt().solve(g);
+    if (!dx.allFinite()) break;
+    c.point += dx[0] * u + dx[1] * w;
+    c.direction = (c.direction + dx[2] * u + dx[3] * w).normalized();
+    c.radius += dx[4];
+    if (dx.norm() < 1e-7) break;
+  }
+  if (rms) {
+    double s = 0;
+    for (const auto& x : pts) {
+      const double r = pointAxisDistance(x, c.point, c.direction) - c.radius;
+      s += r * r;
+    }
+    *rms = pts.empty() ? 0.0 : std::sqrt(s / pts.size());
+  }
+  return c;
+}
+
+std::vector<Obstacle> fitObstacles(const ScanView& view, const LabelImage& labels, const ObstacleParams& p,
+                                   const DepthNoiseModel& noise) {
+  std::vector<int> grid;
+  int gw = 0, gh = 0;
+  const std::vector<ObstaclePoint> pts = obstaclePoints(view, labels, p, grid, gw, gh);
+  const auto groups = clusters(pts, grid, gw, gh, view, p);
+  std::mt19937_64 rng(p.seed);
+  const double cos_max = std::cos(p.max_normal_angle_deg * M_PI / 180.0);
+  std::vector<Obstacle> out;
+  for (const auto& group : groups) {
+    if (group.size() < p.min_cluster_points) continue;
+    std::vector<int> remaining = group;
+    const std::size_t first_of_cluster = out.size();
+    for (int k = 0; k < p.max_cylinders_per_cluster && remaining.size() >= p.min_cluster_points; ++k) {
+      std::vector<int> oriented;
+      for (int i : remaining)
+        if (pts[i].has_normal) oriented.push_back(i);
+      if (oriented.size() < 2) break;
+      std::uniform_int_distribution<std::size_t> pick(0, oriented.size() - 1);
+      auto inlierBand = [&](const Eigen::Vector3d& x) { return std::max(p.inlier_floor_m, p.inlier_k_sigma * noise.sigma(x.z())); };
+      auto isInlier = [&](const ObstaclePoint& op, const Cylinder& c, bool check_normal) {
+        const Eigen::Vector3d q = op.p - c.point;
+        const Eigen::Vector3d radial = q - c.direction * c.direction.dot(q);
+        const double dist = radial.norm();
+        if (std::abs(dist - c.radius) > inlierBand(op.p)) return false;
+        if (check_normal && op.has_normal && dist > 0 && std::abs(op.n.dot(radial / dist)) < cos_max) return false;
+        return true;
+      };
+      Cylinder best;
+      std::size_t best_count = 0;
+      for (int it = 0; it < p.ransac_iterations; ++it) {
+        const ObstaclePoint& a = pts[oriented[pick(rng)]];
+        const ObstaclePoint& b = pts[oriented[pick(rng)]];
+        Cylinder c;
+        if (!cylinderFrom2(a, b, c) || c.radius < p.min_radius_m || c.radius > p.max_radius_m) continue;
+        std::size_t count = 0;
+        for (int i : remaining) count += isInlier(pts[i], c, true);
+        if (count > best_count) {
+          best_count = count;
+          best = c;
+        }
+      }
+      if (best_count < std::max<std::size_t>(p.min_cluster_points, static_cast<std::size_t>(p.min_inlier_fraction * remaining.size()))) break;
+      // Least squares on the consensus set, twice with re-collection (the sample's radius is noisy).
+      std::vector<Eigen::Vector3d> in;
+      std::vector<int> in_idx;
+      Cylinder c = best;
+      double rms = 0;
+      for (int round = 0; round < 3; ++round) {
+        in.clear();
+        in_idx.clear();
+        for (int i : remaining)
+          if (isInlier(pts[i], c, round == 0)) {
+            in.push_back(pts[i].p);
+            in_idx.push_back(i);
+          }
+        if (in.size() < 6) break;
+        c = refineCylinder(in, c, &rms);
+      }
+      if (in.size() < p.min_cluster_points || c.radius < p.min_radius_m || c.radius > p.max_radius_m) break;
+      fitCylinderExtent(in, c);
+      Obstacle o;
+      o.type = Obstacle::Type::Cylinder;
+      o.cylinder = c;
+      o.box = boundingBox(in);
+      o.points = in.size();
+      o.rms_m = rms;
+      out.push_back(o);
+      std::vector<bool> used(pts.size(), false);
+      for (int i : in_idx) used[i] = true;
+      std::vector<int> rest;
+      for (int i : remaining)
+        if (!used[i]) rest.push_back(i);
+      remaining.swap(rest);
+    }
+    // Points on a fitted tube's flanks that missed its inlier band (grazing noise) are that tube, not a
+    // separate obstacle: absorb them before deciding whether a generic remainder is left.
+    std::vector<Eigen::Vector3d> rest;
+    for (int i : remaining) {
+      bool absorbed = false;
+      for (std::size_t k = first_of_cluster; k < out.size() && !absorbed; ++k) {
+        const Cylinder& c = out[k].cylinder;
+        const Eigen::Vector3d q = pts[i].p - c.point;
+        const double t = c.direction.dot(q);
+        const double dist = (q - t * c.direction).norm();
+        absorbed = std::abs(t) <= 0.5 * c.length + 0.01 && std::abs(dist - c.radius) < std::max(0.005, 0.5 * c.radius);
+      }
+      if (!absorbed) rest.push_back(pts[i].p);
+    }
+    if (rest.size() >= p.min_cluster_points) {
+      Obstacle o;
+      o.type = Obstacle::Type::Box;
+      o.box = boundingBox(rest);
+      o.points = rest.size();
+      out.push_back(o);
+    }
+  }
+  return out;
+}
+
+}  // namespace demoseg
