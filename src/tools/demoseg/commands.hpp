@@ -8,5 +8,6 @@ namespace demoseg::tool {
 using Runner = std::function<int()>;
 
 void addInfo(CLI::App& app, Runner& run);
+void addSimulate(CLI::App& app, Runner& run);
 
 }  // namespace demoseg::tool

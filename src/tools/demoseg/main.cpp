@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   demoseg::tool::Runner run;
   demoseg::tool::addInfo(app, run);
+  demoseg::tool::addSimulate(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

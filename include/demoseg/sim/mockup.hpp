@@ -1,0 +1,66 @@
+#pragma once
+// The paper's mock-up (Sect. 6.1, Fig. 8): a wooden brick wall of 90 bricks (7 x 4.5 x 3.5 cm, 10 per
+// course, 9 courses) standing on the floor of a room, with cylindrical tubes fixed onto its front face.
+// The robot pushes bricks out through the wall; the room shows through the holes.
+#include <vector>
+
+#include "demoseg/sim/scenario.hpp"
+
+namespace demoseg::sim {
+
+struct Brick {
+  int id = 0, course = 0, index = 0;  ///< course 0 stands on the floor; index counts from the left (-x)
+  Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();  ///< world box, metres
+  bool fixed_by_tube = false;  ///< a tube is fixed in front of it: it is never pushed out
+  int removed_at_frame = -1;   ///< first frame in which it is gone, -1 if never
+  Colour albedo{196, 148, 96};
+  Eigen::Vector3d centre() const { return 0.5 * (min + max); }
+};
+
+struct MockupParams {
+  double brick_width_m = 0.07, brick_height_m = 0.045, brick_depth_m = 0.035;
+  int bricks_per_course = 10, courses = 9;
+  /// Odd courses are shifted by half a brick (running bond, as bricks are laid), so the wall is 73.5 cm wide
+  /// and 40.5 cm high; the paper rounds to 70 x 42 cm.
+  bool running_bond = true;
+  double room_depth_m = 1.5;        ///< wall front face to the room's back wall
+  double standoff_m = 0.85;         ///< camera to wall front face (Kinect minimum 0.5 m)
+  double camera_height_m = 0.33;    ///< Kinect above the floor on the youBot
+  double camera_forward_m = 0.10;   ///< Kinect ahead of the base centre
+  double reach_m = 0.20;            ///< the arm reaches bricks whose centre is within this x of the base
+  SweepPlan sweep;
+};
+
+class MockupScenario : public Scenario {
+ public:
+  explicit MockupScenario(std::uint64_t seed, const MockupParams& params = {});
+  std::string name() const override { return "mockup"; }
+  const Scene& scene() const override { return scene_; }
+  Plane truePlane() const override;
+  std::vector<Cylinder> obstacles() const override;
+  BasePose startPose() const override;
+  RobotParams robotParams() const override;
+  StepRecord advance(int frame, const BasePose& true_base, Rng& rng) override;
+  double plannedMove(int frame, const BasePose& odometry_base, Rng& rng) override;
+  std::string sceneJson(const SceneContext& context, const std::vector<StepRecord>& steps) const override;
+
+  const std::vector<Brick>& bricks() const { return bricks_; }
+  const std::vector<Tube>& tubes() const { return tubes_; }
+  const MockupParams& params() const { return params_; }
+  /// Present, not fixed, within reach of `base`, and removable without leaving a brick above unsupported.
+  bool removable(int id, const BasePose& base) const;
+
+ private:
+  bool present(int id) const { return bricks_[id].removed_at_frame < 0; }
+  bool supported(int id, int ignoring) const;
+  bool adjacentToHole(int id) const;
+  void rebuildScene();
+
+  MockupParams params_;
+  std::vector<Brick> bricks_;
+  std::vector<Tube> tubes_;
+  std::vector<Box> room_;
+  Scene scene_;
+};
+
+}  // namespace demoseg::sim

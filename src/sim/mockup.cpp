@@ -1,0 +1,260 @@
+#include "demoseg/sim/mockup.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "demoseg/core/error.hpp"
+#include "scene_json.hpp"
+
+namespace demoseg::sim {
+namespace {
+
+// Overlaps shorter than this (metres) are contact, not overlap: bricks touching edge to edge.
+constexpr double kContact_m = 1e-3;
+
+// How many bricks one stance's pushes bring out: 1 to 4 (issue 3), mostly one or two. The mean, 1.78,
+// leaves the wall partly standing after 29 steps, as in the paper's "partially demolished state" (Fig. 8).
+constexpr double kPushCountProbability[4] = {0.50, 0.30, 0.12, 0.08};
+
+double overlap(double a0, double a1, double b0, double b1) { return std::min(a1, b1) - std::max(a0, b0); }
+
+struct TubeSpec {
+  bool vertical;
+  double along_min_m, along_max_m;  // y range (vertical) or x range (horizontal), world
+  double across_m;                  // x (vertical) or y (horizontal), world
+  double radius_m;
+  Colour albedo;
+};
+
+// The tubes of the mock-up, fixed onto the front face (axis one radius in front of it). Two vertical and two
+// horizontal, radii 1 to 2 cm (plastic and copper pipes); horizontal ones run along the middle of a course.
+const TubeSpec kTubes[] = {
+    {true, -0.395, -0.025, -0.215, 0.020, {165, 165, 170}},   // grey PVC downpipe
+    {true, -0.370, -0.070, 0.245, 0.0125, {184, 115, 51}},    // copper pipe
+    {false, -0.160, 0.190, -0.1125, 0.015, {225, 120, 40}},   // orange conduit, course 2
+    {false, -0.140, 0.170, -0.3375, 0.010, {235, 235, 228}},  // white cable duct, course 7
+};
+
+}  // namespace
+
+double SweepPlan::next(double x_m, Rng& rng) {
+  const double step = rng.uniform(step_min_m, step_max_m);
+  if (std::abs(x_m + direction * step) > half_range_m) direction = -direction;
+  return direction * step;
+}
+
+MockupScenario::MockupScenario(std::uint64_t seed, const MockupParams& p) : params_(p) {
+  if (p.bricks_per_course <= 0 || p.courses <= 0 || !(p.brick_width_m > 0 && p.brick_height_m > 0 && p.brick_depth_m > 0)) {
+    throw ParameterError("sim::MockupScenario: brick counts and sizes must be positive");
+  }
+  if (!(p.standoff_m >= 0.5)) throw ParameterError("sim::MockupScenario: standoff_m must be >= 0.5 (Kinect minimum range)");
+  // Per-brick wood tone: each brick is a different piece of wood. From its own stream so that the colours do
+  // not depend on anything else in the run.
+  Rng tone = Rng::stream(seed, 0x70AE);
+  const double w = p.brick_width_m, h = p.brick_height_m;
+  for (int c = 0; c < p.courses; ++c) {
+    const double shift = p.running_bond ? (c % 2 == 0 ? -0.25 : 0.25) * w : 0.0;
+    const double x0 = -0.5 * p.bricks_per_course * w + shift;
+    for (int i = 0; i < p.bricks_per_course; ++i) {
+      Brick b;
+      b.id = static_cast<int>(bricks_.size());
+      b.course = c;
+      b.index = i;
+      b.min = Eigen::Vector3d(x0 + i * w, -(c + 1) * h, 0.0);
+      b.max = Eigen::Vector3d(x0 + (i + 1) * w, -c * h, p.brick_depth_m);
+      const double k = 0.88 + 0.24 * tone.uniform();
+      const Colour base{196, 148, 96};
+      for (int ch = 0; ch < 3; ++ch) b.albedo[ch] = static_cast<std::uint8_t>(std::min(255.0, std::round(base[ch] * k)));
+      bricks_.push_back(b);
+    }
+  }
+  for (const TubeSpec& t : kTubes) {
+    Tube tube;
+    tube.id = 200 + static_cast<int>(tubes_.size());
+    tube.albedo = t.albedo;
+    const double mid = 0.5 * (t.along_min_m + t.along_max_m);
+    tube.cylinder.radius = t.radius_m;
+    tube.cylinder.length = t.along_max_m - t.along_min_m;
+    tube.cylinder.point = t.vertical ? Eigen::Vector3d(t.across_m, mid, -t.radius_m)
+                                     : Eigen::Vector3d(mid, t.across_m, -t.radius_m);
+    tube.cylinder.direction = t.vertical ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
+    tubes_.push_back(tube);
+    // A brick is held by the tube's clamps if the tube's footprint on the wall covers part of its face.
+    const double fx0 = t.vertical ? t.across_m - t.radius_m : t.along_min_m;
+    const double fx1 = t.vertical ? t.across_m + t.radius_m : t.along_max_m;
+    const double fy0 = t.vertical ? t.along_min_m : t.across_m - t.radius_m;
+    const double fy1 = t.vertical ? t.along_max_m : t.across_m + t.radius_m;
+    for (Brick& b : bricks_) {
+      if (overlap(b.min.x(), b.max.x(), fx0, fx1) > kContact_m && overlap(b.min.y(), b.max.y(), fy0, fy1) > kContact_m) {
+        b.fixed_by_tube = true;
+      }
+    }
+  }
+  // The room: floor, a back wall room_depth_m behind the wall's front face, side walls, ceiling and the wall
+  // behind the robot, so that every ray ends on something (a closed room, as indoors).
+  const double back = p.room_depth_m;
+  const auto room = [&](Eigen::Vector3d lo, Eigen::Vector3d hi, Colour c) {
+    Box b;
+    b.min = lo;
+    b.max = hi;
+    b.label = kOther;
+    b.albedo = c;
+    b.id = 1000 + static_cast<int>(room_.size());
+    room_.push_back(b);
+  };
+  const Colour plaster{212, 206, 194};
+  room({-1.7, 0.0, -3.1}, {1.7, 0.05, back + 0.1}, {120, 118, 112});  // floor
+  room({-1.7, -2.5, back}, {1.7, 0.0, back + 0.1}, plaster);          // back wall
+  room({-1.7, -2.5, -3.1}, {-1.6, 0.0, back + 0.1}, plaster);         // left wall
+  room({1.6, -2.5, -3.1}, {1.7, 0.0, back + 0.1}, plaster);           // right wall
+  room({-1.7, -2.55, -3.1}, {1.7, -2.5, back + 0.1}, {232, 232, 232});  // ceiling
+  room({-1.7, -2.5, -3.1}, {1.7, 0.0, -3.0}, plaster);                // wall behind the robot
+  rebuildScene();
+}
+
+void MockupScenario::rebuildScene() {
+  scene_ = Scene();
+  for (const Box& b : room_) scene_.addBox(b);
+  for (const Brick& br : bricks_) {
+    if (br.removed_at_frame >= 0) continue;
+    Box b;
+    b.min = br.min;
+    b.max = br.max;
+    b.label = kWall;
+    b.albedo = br.albedo;
+    b.id = br.id;
+    scene_.addBox(b);
+  }
+  for (const Tube& t : tubes_) scene_.addTube(t);
+  scene_.build();
+}
+
+Plane MockupScenario::truePlane() const { return Plane(Eigen::Vector3d(0, 0, -1), 0.0); }
+
+std::vector<Cylinder> MockupScenario::obstacles() const {
+  std::vector<Cylinder> out;
+  for (const Tube& t : tubes_) out.push_back(t.cylinder);
+  return out;
+}
+
+BasePose MockupScenario::startPose() const { return BasePose{0.0, -(params_.standoff_m + params_.camera_forward_m), 0.0}; }
+
+RobotParams MockupScenario::robotParams() const {
+  RobotParams r;
+  const double wall_mid_height = 0.5 * params_.courses * params_.brick_height_m;
+  r.T_base_camera = kinectMount(params_.camera_height_m, params_.camera_forward_m, wall_mid_height, params_.standoff_m);
+  return r;
+}
+
+bool MockupScenario::supported(int id, int ignoring) const {
+  const Brick& b = bricks_[id];
+  if (b.course == 0 || b.fixed_by_tube) return true;
+  for (const Brick& s : bricks_) {
+    if (s.course != b.course - 1 || s.id == ignoring || !present(s.id)) continue;
+    if (overlap(s.min.x(), s.max.x(), b.min.x(), b.max.x()) > kContact_m) return true;
+  }
+  return false;
+}
+
+bool MockupScenario::removable(int id, const BasePose& base) const {
+  const Brick& b = bricks_[id];
+  if (!present(id) || b.fixed_by_tube) return false;
+  if (std::abs(b.centre().x() - base.x) > params_.reach_m) return false;
+  // The wooden bricks stay put when a neighbour is pushed out (friction), but one with nothing left under
+  // it would fall: such pushes are not planned.
+  for (const Brick& a : bricks_) {
+    if (a.course != b.course + 1 || !present(a.id)) continue;
+    if (overlap(a.min.x(), a.max.x(), b.min.x(), b.max.x()) > kContact_m && !supported(a.id, id)) return false;
+  }
+  return true;
+}
+
+bool MockupScenario::adjacentToHole(int id) const {
+  const Brick& b = bricks_[id];
+  for (const Brick& o : bricks_) {
+    if (present(o.id) || std::abs(o.course - b.course) > 1 || o.id == id) continue;
+    const double ox = overlap(o.min.x(), o.max.x(), b.min.x(), b.max.x());
+    if ((o.course == b.course && ox > -kContact_m) || (o.course != b.course && ox > kContact_m)) return true;
+  }
+  return false;
+}
+
+StepRecord MockupScenario::advance(int frame, const BasePose& true_base, Rng& rng) {
+  StepRecord rec;
+  rec.frame = frame;
+  const double u = rng.uniform();
+  int want = 4;
+  double acc = 0;
+  for (int i = 0; i < 4; ++i) {
+    acc += kPushCountProbability[i];
+    if (u < acc) {
+      want = i + 1;
+      break;
+    }
+  }
+  for (int n = 0; n < want; ++n) {
+    // Demolition works from openings outward: bricks next to a hole, or on top of the wall, come loose
+    // more easily; after the first push of a stance the arm keeps working at the same opening.
+    std::vector<std::pair<int, double>> cand;
+    double total = 0;
+    for (const Brick& b : bricks_) {
+      if (!removable(b.id, true_base)) continue;
+      double weight = 1.0;
+      if (adjacentToHole(b.id)) weight = 4.0;
+      else if (b.course == params_.courses - 1) weight = 2.0;
+      if (n > 0 && !adjacentToHole(b.id)) weight *= 0.05;
+      cand.emplace_back(b.id, weight);
+      total += weight;
+    }
+    if (cand.empty()) break;  // nothing left in reach: fewer bricks this step (recorded as such)
+    double pick = rng.uniform() * total;
+    int chosen = cand.back().first;
+    for (const auto& [id, weight] : cand) {
+      if (pick < weight) {
+        chosen = id;
+        break;
+      }
+      pick -= weight;
+    }
+    bricks_[chosen].removed_at_frame = frame;
+    rec.removed_bricks.push_back(chosen);
+  }
+  std::sort(rec.removed_bricks.begin(), rec.removed_bricks.end());
+  rec.removed_volume_m3 = static_cast<double>(rec.removed_bricks.size()) * params_.brick_width_m *
+                          params_.brick_height_m * params_.brick_depth_m;
+  rebuildScene();
+  return rec;
+}
+
+double MockupScenario::plannedMove(int, const BasePose& odometry_base, Rng& rng) {
+  return params_.sweep.next(odometry_base.x, rng);
+}
+
+std::string MockupScenario::sceneJson(const SceneContext& ctx, const std::vector<StepRecord>& steps) const {
+  nlohmann::json j = detail::commonSceneJson(*this, ctx, steps);
+  const MockupParams& p = params_;
+  j["wall"] = {{"bricks_per_course", p.bricks_per_course},
+               {"courses", p.courses},
+               {"brick_size_m", {p.brick_width_m, p.brick_height_m, p.brick_depth_m}},
+               {"running_bond", p.running_bond},
+               {"front_face_z", 0.0},
+               {"back_face_z", p.brick_depth_m},
+               {"room_back_wall_z", p.room_depth_m}};
+  nlohmann::json bricks = nlohmann::json::array();
+  for (const Brick& b : bricks_) {
+    nlohmann::json e = {{"id", b.id},
+                        {"course", b.course},
+                        {"index", b.index},
+                        {"min", detail::vec3(b.min)},
+                        {"max", detail::vec3(b.max)},
+                        {"fixed_by_tube", b.fixed_by_tube}};
+    // Only removals that happened within the run's frames are ground truth of this dataset.
+    e["removed_at_frame"] = b.removed_at_frame >= 0 && b.removed_at_frame < ctx.frames ? nlohmann::json(b.removed_at_frame)
+                                                                                        : nlohmann::json(nullptr);
+    bricks.push_back(e);
+  }
+  j["bricks"] = bricks;
+  return j.dump(1) + "\n";
+}
+
+}  // namespace demoseg::sim
