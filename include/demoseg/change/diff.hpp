@@ -1,0 +1,154 @@
+#pragma once
+// Change detection between a pre-move and a post-move frame (paper Sect. 4.6, Figs. 5-6; docs/change.md).
+//
+// Superficial diff: leaves of the two binary occupancy octrees (a voxel grid of `voxel_m` leaves) are compared;
+// a voxel occupied before counts as demolished only if the after frame *sees through it* (its ray reaches a
+// surface behind it), because a Kinect frame is a 2.5D surface and a voxel with no reading after is unobserved,
+// not removed. Regions are 26-connected clusters of demolished voxels above a minimum size; their area is the
+// before surface's demolished fraction per leaf cell, projected onto the wall plane.
+// Volumetric diff: the XOR of the two octrees, restricted to the demolished regions, gives the points of the
+// removed (front) and new (back) surfaces that enclose the excavated volume; its convex hull, its 3D alpha
+// shape and a 2.5D height difference on the segmentation plane give three volume estimates.
+//
+// Templated entry points are declared here and defined in impl/diff.hpp; they are explicitly instantiated for
+// pcl::PointXYZ and pcl::PointXYZRGB in the library.
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <pcl/point_cloud.h>
+
+#include "demoseg/core/types.hpp"
+
+namespace demoseg::change {
+
+/// Which hull volumes the volumetric diff computes (the 2.5D volume is always computed: it is cheap).
+enum class HullMode { None, Convex, Concave, Both };
+/// Parses "none|convex|concave|both"; throws ParameterError naming `where` otherwise.
+HullMode parseHullMode(const std::string& text, const std::string& where);
+const char* toString(HullMode mode);
+
+/// Parameters of the diff. Defaults are for a Kinect v1 at 0.5-2 m from the wall.
+struct DiffParams {
+  double voxel_m = 0.01;          ///< octree leaf edge; also the area cell on the wall plane. > 0
+  int min_region_voxels = 4;      ///< smaller 26-connected clusters are sensor noise (4 cm^2 at 1 cm). >= 2
+  /// Kinect v1 axial noise sigma(z) = noise_coeff_per_m * z^2 (Khoshelham & Elberink 2012; z and sigma in m).
+  double noise_coeff_per_m = 1.425e-3;
+  /// A surface moved if its depth along a ray changed by more than max(0.5 voxel_m, noise_sigmas*sqrt(2)*sigma(z))
+  /// (sqrt(2): both frames are noisy). 3 sigmas leave 0.13 % of unchanged points as candidates, which the
+  /// voxel majority vote and the region size filter then remove.
+  double noise_sigmas = 3.0;
+  /// A new surface farther than this behind the wall plane is background seen through a hole, not the back of
+  /// an excavation, and is left out of the volumes (the hole still counts as demolished area). > 0
+  double max_depth_m = 0.3;
+  double cell_25d_m = 0.005;      ///< raster cell of the 2.5D volume on the plane (5 mm: see docs/change.md). > 0
+  HullMode hull = HullMode::Both;
+  /// Alpha (squared radius, m^2) of the concave hull; empty = automatic per region (docs/change.md). > 0
+  std::optional<double> alpha_m2;
+  /// Hulls of regions with more points than this use a deterministic spatial subsample (speed bound). >= 100
+  std::size_t max_hull_points = 20000;
+  /// The same for the alpha shape, whose CGAL construction (alpha spectrum of every simplex) costs ~15 us
+  /// per point here against ~1 us for the convex hull. >= 100
+  std::size_t max_alpha_points = 3000;
+
+  /// Throws ParameterError naming `where` if a value is out of its domain.
+  void validate(const std::string& where) const;
+};
+
+/// One demolished region (a cluster of demolished voxels).
+struct Region {
+  double area_m2 = 0.0;                               ///< demolished area projected on the wall plane
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero(); ///< area-weighted centroid of the removed surface (before frame)
+  std::size_t removed_voxels = 0;                     ///< leaves occupied before and seen through after
+  std::size_t new_voxels = 0;                         ///< leaves of the newly exposed surface behind it
+  std::size_t hull_points = 0;                        ///< XOR points the hulls were computed from
+  double volume_convex_m3 = 0.0;
+  double volume_concave_m3 = 0.0;
+  double volume_25d_m3 = 0.0;
+  double alpha_m2 = 0.0;                              ///< alpha used for the concave hull (0 if not computed)
+  double max_depth_m = 0.0;                           ///< deepest 2.5D cell of the region (m, along the normal)
+};
+
+/// A wall-plane cell (voxel_m x voxel_m, in the plane basis of `PlaneBasis`) with its demolished fraction;
+/// used for progress and for the front-view map.
+struct DemolishedCell {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< on the plane, before frame
+  double fraction = 0.0;                             ///< 0..1 of the cell's observed before surface
+  int region = 0;                                    ///< index into DiffResult::regions
+};
+
+struct DiffResult {
+  enum class Status { Ok, NoChange };
+  Status status = Status::NoChange;
+  double area_m2 = 0.0;
+  std::vector<Region> regions;
+  double volume_convex_m3 = 0.0;   ///< sums over regions (0 when the hull mode skips it)
+  double volume_concave_m3 = 0.0;
+  double volume_25d_m3 = 0.0;
+  std::size_t changed_voxels = 0;  ///< XOR voxels kept after filtering (removed + new)
+  std::vector<DemolishedCell> cells;
+  std::vector<Eigen::Vector3f> xor_points;  ///< removed and new surface points of all regions, before frame
+  // What the diff saw, for judging how far to trust it.
+  std::size_t before_points = 0, after_points = 0;  ///< finite points
+  std::size_t seen_through = 0;   ///< before points the after frame sees through (candidates, before filtering)
+  std::size_t unobserved = 0;     ///< before points the after frame cannot judge (no reading, occluded, outside)
+  double time_ms = 0.0;
+  std::map<std::string, double> stages_ms;
+};
+const char* toString(DiffResult::Status s);
+
+/// A frame's points in its own sensor frame (NaN = no reading) with the sensor's pose in the common frame.
+/// Organized scans (width*height == points.size(), height > 1) are treated as depth images; others are
+/// rasterized into a z-buffer.
+struct Scan {
+  std::vector<Eigen::Vector3f> points;
+  int width = 0;
+  int height = 0;
+  Pose T_common_sensor = Pose::Identity();
+};
+
+/// Converts a PCL cloud. The sensor pose in the cloud's frame is its sensor_origin_/sensor_orientation_
+/// (identity for camera-frame clouds such as the dataset reader's); T_common_cloud maps the cloud's frame into
+/// the common frame. Throws DataError (naming `where`) if the cloud is null or has no finite point.
+template <typename PointT>
+Scan toScan(const typename pcl::PointCloud<PointT>::ConstPtr& cloud, const Pose& T_common_cloud,
+            const std::string& where);
+
+/// The two frames, in before's frame: T_before_after maps after's points into before's frame (identity when
+/// the clouds are already aligned); `plane` is the segmentation plane in before's frame.
+template <typename PointT>
+struct DiffInput {
+  typename pcl::PointCloud<PointT>::ConstPtr before;
+  typename pcl::PointCloud<PointT>::ConstPtr after;
+  Pose T_before_after = Pose::Identity();
+  Plane plane;
+};
+
+class ChangeDetector {
+ public:
+  /// Throws ParameterError if `params` is invalid.
+  explicit ChangeDetector(DiffParams params = {});
+  const DiffParams& params() const { return params_; }
+
+  template <typename PointT>
+  DiffResult run(const DiffInput<PointT>& input) const;
+  /// The same on scans already in one common (before) frame.
+  DiffResult run(const Scan& before, const Scan& after, const Plane& plane) const;
+
+ private:
+  DiffParams params_;
+};
+
+/// An orthonormal basis of a plane for rasters and front views: e1 along the camera's x axis projected on the
+/// plane (image right), e2 = e1 x normal (image down), origin the foot of the perpendicular from the camera.
+struct PlaneBasis {
+  Eigen::Vector3d origin, e1, e2, normal;
+  explicit PlaneBasis(const Plane& plane);
+  Eigen::Vector2d coords(const Eigen::Vector3d& p) const { return {(p - origin).dot(e1), (p - origin).dot(e2)}; }
+  Eigen::Vector3d point(double s, double t) const { return origin + s * e1 + t * e2; }
+};
+
+}  // namespace demoseg::change

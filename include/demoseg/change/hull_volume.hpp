@@ -1,0 +1,34 @@
+#pragma once
+// Volumes of point sets: the convex hull, and a concave hull as a 3D alpha shape (CGAL, kept out of this
+// header). The alpha-shape volume is the sum of the volumes of the Delaunay cells classified INTERIOR for
+// the chosen alpha, i.e. exactly the volume of the alpha solid (no surface reconstruction, no sampling).
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace demoseg::change {
+
+struct ConvexHullResult {
+  double volume_m3 = 0.0;
+  std::size_t hull_vertices = 0;
+  bool degenerate = false;  ///< fewer than 4 points, or all coplanar: the volume is 0
+};
+ConvexHullResult convexHullVolume(const std::vector<Eigen::Vector3d>& points);
+
+struct AlphaShapeResult {
+  double volume_m3 = 0.0;
+  double alpha_m2 = 0.0;          ///< alpha used (squared radius)
+  double optimal_alpha_m2 = 0.0;  ///< CGAL's find_optimal_alpha(1): smallest alpha giving one solid
+  std::size_t interior_cells = 0;
+  std::size_t finite_cells = 0;
+  bool degenerate = false;        ///< fewer than 4 points, or all coplanar: the volume is 0
+};
+
+/// `alpha_m2` > 0 is used as given; empty = max(find_optimal_alpha(1), min_alpha_m2). Throws ParameterError
+/// for a given alpha <= 0 or a non-finite one.
+AlphaShapeResult alphaShapeVolume(const std::vector<Eigen::Vector3d>& points, std::optional<double> alpha_m2,
+                                  double min_alpha_m2 = 0.0);
+
+}  // namespace demoseg::change

@@ -1,0 +1,553 @@
+// The superficial and volumetric diff (docs/change.md explains every step and its physics).
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "demoseg/change/diff.hpp"
+#include "demoseg/change/hull_volume.hpp"
+#include "demoseg/core/error.hpp"
+#include "depth_buffer.hpp"
+#include "flat_map.hpp"
+
+namespace demoseg::change {
+
+HullMode parseHullMode(const std::string& text, const std::string& where) {
+  if (text == "none") return HullMode::None;
+  if (text == "convex") return HullMode::Convex;
+  if (text == "concave") return HullMode::Concave;
+  if (text == "both") return HullMode::Both;
+  throw ParameterError(where + ": hull mode '" + text + "' is not one of none, convex, concave, both");
+}
+
+const char* toString(HullMode mode) {
+  switch (mode) {
+    case HullMode::None: return "none";
+    case HullMode::Convex: return "convex";
+    case HullMode::Concave: return "concave";
+    case HullMode::Both: return "both";
+  }
+  return "?";
+}
+
+const char* toString(DiffResult::Status s) { return s == DiffResult::Status::Ok ? "ok" : "no_change"; }
+
+void DiffParams::validate(const std::string& where) const {
+  auto fail = [&](const std::string& name, double value, const std::string& why) {
+    std::ostringstream s;
+    s << where << ": " << name << " = " << value << " is out of range: " << why;
+    throw ParameterError(s.str());
+  };
+  if (!(std::isfinite(voxel_m) && voxel_m > 0)) fail("voxel_m", voxel_m, "the voxel size must be > 0 m");
+  if (voxel_m < 1e-4) fail("voxel_m", voxel_m, "leaves under 0.1 mm are far below any depth sensor's resolution");
+  if (min_region_voxels < 2) fail("min_region_voxels", min_region_voxels, "must be >= 2 (isolated voxels are noise)");
+  if (!(std::isfinite(noise_coeff_per_m) && noise_coeff_per_m >= 0)) fail("noise_coeff_per_m", noise_coeff_per_m, "must be >= 0");
+  if (!(std::isfinite(noise_sigmas) && noise_sigmas > 0)) fail("noise_sigmas", noise_sigmas, "must be > 0");
+  if (!(std::isfinite(max_depth_m) && max_depth_m > 0)) fail("max_depth_m", max_depth_m, "must be > 0 m");
+  if (!(std::isfinite(cell_25d_m) && cell_25d_m > 0)) fail("cell_25d_m", cell_25d_m, "the 2.5D cell must be > 0 m");
+  if (alpha_m2 && !(std::isfinite(*alpha_m2) && *alpha_m2 > 0))
+    fail("alpha_m2", *alpha_m2, "alpha is a squared radius and must be > 0 m^2 (leave it empty for automatic)");
+  if (max_hull_points < 100) fail("max_hull_points", static_cast<double>(max_hull_points), "must be >= 100");
+  if (max_alpha_points < 100) fail("max_alpha_points", static_cast<double>(max_alpha_points), "must be >= 100");
+}
+
+PlaneBasis::PlaneBasis(const Plane& plane) {
+  normal = plane.normal();
+  origin = plane.project(Eigen::Vector3d::Zero());
+  Eigen::Vector3d x = Eigen::Vector3d::UnitX() - normal.x() * normal;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitY() - normal.y() * normal;  // plane facing sideways
+  e1 = x.normalized();
+  e2 = e1.cross(normal);
+}
+
+ChangeDetector::ChangeDetector(DiffParams params) : params_(std::move(params)) { params_.validate("ChangeDetector"); }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using detail::CellKey;
+using detail::FlatIndex;
+using detail::Visibility;
+using detail::VoxelKey;
+
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+bool finite(const Eigen::Vector3f& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
+
+struct Grid {
+  float inv;
+  explicit Grid(double size) : inv(static_cast<float>(1.0 / size)) {}
+  std::uint64_t key(const Eigen::Vector3f& p) const {
+    return VoxelKey::pack(static_cast<std::int64_t>(std::floor(p.x() * inv)), static_cast<std::int64_t>(std::floor(p.y() * inv)),
+                          static_cast<std::int64_t>(std::floor(p.z() * inv)));
+  }
+};
+
+struct PlaneGrid {
+  PlaneBasis basis;
+  double size;
+  PlaneGrid(const Plane& plane, double s) : basis(plane), size(s) {}
+  std::uint64_t key(const Eigen::Vector3f& p) const {
+    const Eigen::Vector2d st = basis.coords(p.cast<double>());
+    return CellKey::pack(static_cast<std::int64_t>(std::floor(st.x() / size)), static_cast<std::int64_t>(std::floor(st.y() / size)));
+  }
+  Eigen::Vector3d center(std::uint64_t key) const {
+    std::int64_t i, j;
+    CellKey::unpack(key, i, j);
+    return basis.point((static_cast<double>(i) + 0.5) * size, (static_cast<double>(j) + 0.5) * size);
+  }
+};
+
+std::vector<Eigen::Vector3f> toCommon(const Scan& scan) {
+  const Eigen::Isometry3f T = scan.T_common_sensor.cast<float>();
+  std::vector<Eigen::Vector3f> out(scan.points.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = finite(scan.points[i]) ? T * scan.points[i] : scan.points[i];
+  return out;
+}
+
+std::size_t countFinite(const Scan& s) {
+  std::size_t n = 0;
+  for (const auto& p : s.points) n += finite(p);
+  return n;
+}
+
+// One voxel of the candidate set (leaves that hold at least one seen-through before point).
+struct VoxelStat {
+  std::uint32_t removed = 0;   // before points seen through
+  std::uint32_t kept = 0;      // before points confirmed by the after surface
+  bool after_occupied = false;
+  bool core = false;           // occupied before, free after: the octree XOR (before side) after the vote
+  int region = -1;
+};
+
+struct CellStat {
+  std::uint32_t observed = 0, removed = 0;
+  int region = -1;
+  Eigen::Vector3d removed_sum = Eigen::Vector3d::Zero();
+};
+
+struct Cell25 {
+  double hb = 0, ha = 0;
+  std::uint32_t nb = 0, na = 0;
+  int region = -1;
+};
+
+// Subsample for the hulls, when a region has more points than the cap: first point per cubic cell, doubling
+// the cell from a quarter voxel until the cap holds. First-in-order keeps it deterministic; a fine start cell
+// keeps the rim (which sets the hull) to within a few millimetres.
+std::vector<Eigen::Vector3d> capPoints(const std::vector<Eigen::Vector3f>& pts, std::size_t cap, double voxel) {
+  std::vector<Eigen::Vector3d> out;
+  if (pts.size() <= cap) {
+    out.reserve(pts.size());
+    for (const auto& p : pts) out.push_back(p.cast<double>());
+    return out;
+  }
+  for (double s = 0.25 * voxel;; s *= 2.0) {
+    const Grid g(s);
+    FlatIndex seen(pts.size());
+    out.clear();
+    for (const auto& p : pts) {
+      const std::size_t before = seen.size();
+      seen.insert(g.key(p));
+      if (seen.size() != before) out.push_back(p.cast<double>());
+    }
+    if (out.size() <= cap) return out;
+  }
+}
+
+// Denoising of one surface sheet for the hulls. A hull is set by its extreme points, so raw Kinect noise
+// (+-3 sigma = +-4 mm at 1 m) would inflate a 3.5 cm deep pocket's hull by about 20 %. Each point's height
+// along the plane normal is replaced by a least-squares plane fitted over the 3 x 3 leaf cells around it
+// (~300 pixels at 1 m, residual noise ~0.1 sigma); lateral positions, which set the rim, are untouched.
+// Points farther than max(5 sigma, half a leaf) from the fit are not noise (side walls of a pocket, steps)
+// and are left as measured.
+std::vector<Eigen::Vector3d> smoothSheet(const std::vector<Eigen::Vector3f>& pts, const PlaneBasis& basis,
+                                         double cell, double noise_coeff) {
+  struct Moments {
+    double n = 0, s = 0, t = 0, h = 0, ss = 0, st = 0, tt = 0, sh = 0, th = 0;
+    void add(const Eigen::Vector3d& p) {
+      n += 1, s += p.x(), t += p.y(), h += p.z(), ss += p.x() * p.x(), st += p.x() * p.y(), tt += p.y() * p.y();
+      sh += p.x() * p.z(), th += p.y() * p.z();
+    }
+    void add(const Moments& a) {
+      n += a.n, s += a.s, t += a.t, h += a.h, ss += a.ss, st += a.st, tt += a.tt, sh += a.sh, th += a.th;
+    }
+  };
+  struct Fit {
+    bool ok = false;
+    Eigen::Vector2d mu = Eigen::Vector2d::Zero();
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();  // h = c0 + c1 (s - mu_s) + c2 (t - mu_t)
+    double at(const Eigen::Vector3d& p) const { return c.x() + c.y() * (p.x() - mu.x()) + c.z() * (p.y() - mu.y()); }
+  };
+  std::vector<Eigen::Vector3d> sth(pts.size());  // (s, t, height along the normal)
+  std::vector<double> sigma(pts.size());
+  FlatIndex idx(pts.size() / 16 + 16);
+  std::vector<std::uint32_t> cell_of(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d p = pts[i].cast<double>();
+    const Eigen::Vector2d st = basis.coords(p);
+    sth[i] = {st.x(), st.y(), (p - basis.origin).dot(basis.normal)};
+    const double z = p.norm();
+    sigma[i] = noise_coeff * z * z;
+    cell_of[i] = idx.insert(CellKey::pack(static_cast<std::int64_t>(std::floor(st.x() / cell)),
+                                          static_cast<std::int64_t>(std::floor(st.y() / cell))));
+  }
+  std::vector<Fit> fit(idx.size());
+  // Two passes: a plain fit, then a refit without the points more than 3 sigma off it, so that the side
+  // walls of a pocket do not tilt the fit of its floor next to them.
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<Moments> m(idx.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const Fit& f = fit[cell_of[i]];
+      if (pass == 0 || !f.ok || std::abs(sth[i].z() - f.at(sth[i])) <= 3.0 * sigma[i]) m[cell_of[i]].add(sth[i]);
+    }
+    std::vector<Fit> next(idx.size());
+    for (std::uint32_t c = 0; c < idx.size(); ++c) {
+      std::int64_t ci, cj;
+      CellKey::unpack(idx.key(c), ci, cj);
+      Moments w;
+      for (int di = -1; di <= 1; ++di)
+        for (int dj = -1; dj <= 1; ++dj) {
+          const std::uint32_t n = idx.find(CellKey::pack(ci + di, cj + dj));
+          if (n != FlatIndex::kNone) w.add(m[n]);
+        }
+      if (w.n < 12) continue;  // too few pixels to beat the raw noise
+      const Eigen::Vector2d mu(w.s / w.n, w.t / w.n);
+      const double hm = w.h / w.n;
+      Eigen::Matrix2d C;
+      C << w.ss / w.n - mu.x() * mu.x(), w.st / w.n - mu.x() * mu.y(), w.st / w.n - mu.x() * mu.y(),
+          w.tt / w.n - mu.y() * mu.y();
+      if (C.determinant() <= 1e-6 * cell * cell * cell * cell) continue;  // points on a line: no plane
+      const Eigen::Vector2d g = C.ldlt().solve(Eigen::Vector2d(w.sh / w.n - mu.x() * hm, w.th / w.n - mu.y() * hm));
+      next[c] = {true, mu, {hm, g.x(), g.y()}};
+    }
+    fit.swap(next);
+  }
+  std::vector<Eigen::Vector3d> out(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Fit& f = fit[cell_of[i]];
+    double h = sth[i].z();
+    if (f.ok && std::abs(h - f.at(sth[i])) < std::max(5.0 * sigma[i], 0.5 * cell)) h = f.at(sth[i]);
+    out[i] = basis.point(sth[i].x(), sth[i].y()) + h * basis.normal;
+  }
+  return out;
+}
+
+const std::array<std::array<int, 3>, 26>& neighbours26() {
+  static const auto offsets = [] {
+    std::array<std::array<int, 3>, 26> o{};
+    int n = 0;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz)
+          if (dx || dy || dz) o[n++] = {dx, dy, dz};
+    return o;
+  }();
+  return offsets;
+}
+
+std::uint64_t offsetKey(std::uint64_t key, const std::array<int, 3>& d) {
+  std::int64_t i, j, k;
+  VoxelKey::unpack(key, i, j, k);
+  return VoxelKey::pack(i + d[0], j + d[1], k + d[2]);
+}
+
+}  // namespace
+
+DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plane& plane) const {
+  const auto t_start = Clock::now();
+  const DiffParams& P = params_;
+  DiffResult R;
+  R.before_points = countFinite(before);
+  R.after_points = countFinite(after);
+  if (R.before_points == 0) throw DataError("diff: the before cloud is empty (no finite point)");
+  if (R.after_points == 0) throw DataError("diff: the after cloud is empty (no finite point)");
+  const Plane wall(plane.coeffs);  // re-normalizes and rejects a zero normal
+
+  auto t = Clock::now();
+  const std::vector<Eigen::Vector3f> B = toCommon(before), A = toCommon(after);
+  const detail::DepthBuffer bufB(before), bufA(after);
+  const Eigen::Isometry3f Tb_inv = before.T_common_sensor.inverse().cast<float>();
+  const Eigen::Isometry3f Ta_inv = after.T_common_sensor.inverse().cast<float>();
+  R.stages_ms["buffers"] = msSince(t);
+
+  // Depth change along a ray that counts as a moved surface: the larger of half a leaf (registration error
+  // and the leaf's own extent) and noise_sigmas of the difference of two noisy readings.
+  const float half_voxel = static_cast<float>(0.5 * P.voxel_m);
+  const float sigma_k = static_cast<float>(P.noise_sigmas * std::sqrt(2.0) * P.noise_coeff_per_m);
+  auto tolerance = [&](float z) { return std::max(half_voxel, sigma_k * z * z); };
+  auto classify = [&](const Eigen::Vector3f& q, const detail::DepthBuffer& buf, int& px) {
+    px = buf.pixelOf(q);
+    if (px < 0) return Visibility::Unobserved;
+    const float d = buf.depth(px);
+    if (d == 0.0f) return Visibility::Unobserved;
+    const float tol = tolerance(q.z());
+    if (d > q.z() + tol) return Visibility::SeenThrough;
+    if (d < q.z() - tol) return Visibility::Hidden;
+    return Visibility::Kept;
+  };
+
+  // 1. Every before point against the after frame's depth image.
+  t = Clock::now();
+  std::vector<Visibility> status(B.size(), Visibility::Unobserved);
+  for (std::size_t i = 0; i < B.size(); ++i) {
+    if (!finite(B[i])) continue;
+    int px;
+    status[i] = classify(Ta_inv * B[i], bufA, px);
+    R.seen_through += status[i] == Visibility::SeenThrough;
+    R.unobserved += status[i] == Visibility::Unobserved || status[i] == Visibility::Hidden;
+  }
+  R.stages_ms["classify"] = msSince(t);
+
+  // 2. Candidate leaves (holding a seen-through point), their vote and the octree comparison with after.
+  t = Clock::now();
+  const Grid grid(P.voxel_m);
+  FlatIndex vox(std::max<std::size_t>(1024, R.seen_through / 8));
+  std::vector<VoxelStat> vs;
+  std::vector<std::uint32_t> voxel_of(B.size(), FlatIndex::kNone);
+  for (std::size_t i = 0; i < B.size(); ++i) {
+    if (status[i] != Visibility::SeenThrough) continue;
+    const std::uint32_t v = vox.insert(grid.key(B[i]));
+    if (v == vs.size()) vs.emplace_back();
+    ++vs[v].removed;
+    voxel_of[i] = v;
+  }
+  if (!vs.empty()) {
+    for (std::size_t i = 0; i < B.size(); ++i)
+      if (status[i] == Visibility::Kept) {
+        const std::uint32_t v = vox.find(grid.key(B[i]));
+        if (v != FlatIndex::kNone) ++vs[v].kept;
+      }
+    for (const auto& p : A)
+      if (finite(p)) {
+        const std::uint32_t v = vox.find(grid.key(p));
+        if (v != FlatIndex::kNone) vs[v].after_occupied = true;
+      }
+  }
+  // A leaf is demolished when most of its observed before surface is seen through and no after point
+  // occupies it: occupied before, not after (Sect. 4.6), confirmed as free space rather than unobserved.
+  for (auto& s : vs) s.core = s.removed >= s.kept && !s.after_occupied;
+  R.stages_ms["voxels"] = msSince(t);
+
+  // 3. Regions: 26-connected clusters of demolished leaves, small ones dropped as noise; then the rim leaves
+  // (partly removed, so still occupied after) join the region they touch, so that the area reaches the rim.
+  t = Clock::now();
+  const auto& nb = neighbours26();
+  std::vector<std::vector<std::uint32_t>> region_core;
+  {
+    std::vector<char> visited(vs.size(), 0);
+    std::vector<std::uint32_t> stack, members;
+    for (std::uint32_t s = 0; s < vs.size(); ++s) {
+      if (!vs[s].core || visited[s]) continue;
+      members.clear();
+      stack.assign(1, s);
+      visited[s] = 1;
+      while (!stack.empty()) {
+        const std::uint32_t c = stack.back();
+        stack.pop_back();
+        members.push_back(c);
+        for (const auto& d : nb) {
+          const std::uint32_t n = vox.find(offsetKey(vox.key(c), d));
+          if (n != FlatIndex::kNone && vs[n].core && !visited[n]) {
+            visited[n] = 1;
+            stack.push_back(n);
+          }
+        }
+      }
+      if (members.size() < static_cast<std::size_t>(P.min_region_voxels)) continue;
+      const int id = static_cast<int>(region_core.size());
+      for (auto m : members) vs[m].region = id;
+      region_core.push_back(members);
+    }
+  }
+  R.regions.resize(region_core.size());
+  for (std::size_t r = 0; r < region_core.size(); ++r) R.regions[r].removed_voxels = region_core[r].size();
+  std::vector<int> rim_region(vs.size(), -1);
+  for (std::uint32_t s = 0; s < vs.size(); ++s) {
+    if (vs[s].core) continue;
+    for (const auto& d : nb) {
+      const std::uint32_t n = vox.find(offsetKey(vox.key(s), d));
+      if (n != FlatIndex::kNone && vs[n].core && vs[n].region >= 0 &&
+          (rim_region[s] < 0 || vs[n].region < rim_region[s]))
+        rim_region[s] = vs[n].region;
+    }
+  }
+  auto regionOfVoxel = [&](std::uint32_t v) { return vs[v].core ? vs[v].region : rim_region[v]; };
+  for (std::uint32_t s = 0; s < vs.size(); ++s)
+    if (!vs[s].core && rim_region[s] >= 0) ++R.regions[static_cast<std::size_t>(rim_region[s])].removed_voxels;
+  std::vector<int> point_region(B.size(), -1);
+  for (std::size_t i = 0; i < B.size(); ++i)
+    if (voxel_of[i] != FlatIndex::kNone) point_region[i] = regionOfVoxel(voxel_of[i]);
+  R.stages_ms["regions"] = msSince(t);
+
+  // 4. Area on the wall plane: per leaf-sized plane cell, the fraction of its observed before surface that is
+  // demolished (counts of pixels, which sample the surface uniformly at this scale). Fractions make the rim
+  // cells count for what they are, where a whole-leaf count would lose about half a leaf along every edge.
+  t = Clock::now();
+  const PlaneGrid pgrid(wall, P.voxel_m);
+  FlatIndex cells(1024);
+  std::vector<CellStat> cs;
+  for (std::size_t i = 0; i < B.size(); ++i) {
+    if (point_region[i] < 0) continue;
+    const std::uint32_t c = cells.insert(pgrid.key(B[i]));
+    if (c == cs.size()) cs.emplace_back();
+    ++cs[c].removed;
+    cs[c].removed_sum += B[i].cast<double>();
+    if (cs[c].region < 0) cs[c].region = point_region[i];
+  }
+  if (!cs.empty())
+    for (std::size_t i = 0; i < B.size(); ++i)
+      if (status[i] == Visibility::Kept || status[i] == Visibility::SeenThrough) {
+        const std::uint32_t c = cells.find(pgrid.key(B[i]));
+        if (c != FlatIndex::kNone) ++cs[c].observed;
+      }
+  const double cell_area = P.voxel_m * P.voxel_m;
+  std::vector<Eigen::Vector3d> centroid_sum(R.regions.size(), Eigen::Vector3d::Zero());
+  for (std::uint32_t c = 0; c < cs.size(); ++c) {
+    const double f = static_cast<double>(cs[c].removed) / std::max<std::uint32_t>(1, cs[c].observed);
+    const double a = cell_area * f;
+    auto& reg = R.regions[static_cast<std::size_t>(cs[c].region)];
+    reg.area_m2 += a;
+    centroid_sum[static_cast<std::size_t>(cs[c].region)] += a * cs[c].removed_sum / cs[c].removed;
+    R.cells.push_back({pgrid.center(cells.key(c)), f, cs[c].region});
+  }
+  for (std::size_t r = 0; r < R.regions.size(); ++r) {
+    if (R.regions[r].area_m2 > 0) R.regions[r].centroid = centroid_sum[r] / R.regions[r].area_m2;
+    R.area_m2 += R.regions[r].area_m2;
+  }
+  R.stages_ms["area"] = msSince(t);
+
+  // 5. The XOR's other half: after points that lie behind a demolished before point along the before ray
+  // (newly exposed surface), in leaves the before frame did not occupy, and not so deep that they are
+  // background seen through a hole.
+  t = Clock::now();
+  std::vector<std::uint32_t> new_idx;
+  std::vector<int> new_region;
+  if (!R.regions.empty()) {
+    for (std::uint32_t j = 0; j < A.size(); ++j) {
+      if (!finite(A[j])) continue;
+      int px;
+      if (classify(Tb_inv * A[j], bufB, px) != Visibility::Hidden) continue;
+      const std::int32_t ib = bufB.pointAt(px);
+      if (ib < 0 || point_region[static_cast<std::size_t>(ib)] < 0) continue;
+      if (wall.signedDistance(A[j].cast<double>()) < -P.max_depth_m) continue;
+      new_idx.push_back(j);
+      new_region.push_back(point_region[static_cast<std::size_t>(ib)]);
+    }
+  }
+  FlatIndex new_vox(std::max<std::size_t>(64, new_idx.size() / 4));
+  std::vector<std::uint32_t> new_vox_of(new_idx.size());
+  for (std::size_t n = 0; n < new_idx.size(); ++n) new_vox_of[n] = new_vox.insert(grid.key(A[new_idx[n]]));
+  std::vector<char> in_before(new_vox.size(), 0);
+  if (new_vox.size())
+    for (const auto& p : B)
+      if (finite(p)) {
+        const std::uint32_t v = new_vox.find(grid.key(p));
+        if (v != FlatIndex::kNone) in_before[v] = 1;
+      }
+  // Per region: the removed (front) sheet and the new (back) sheet.
+  std::vector<std::vector<Eigen::Vector3f>> front_pts(R.regions.size()), back_pts(R.regions.size());
+  // A front point must share its area cell with two other demolished points: a lone false see-through
+  // point (0.13 % of pixels at 3 sigma) beside a region counts for its 1/34 of a cell in the area, but as a
+  // noise extreme it would stretch the hull.
+  constexpr std::uint32_t kMinHullCellPoints = 3;
+  for (std::size_t i = 0; i < B.size(); ++i)
+    if (point_region[i] >= 0 && cs[cells.find(pgrid.key(B[i]))].removed >= kMinHullCellPoints)
+      front_pts[static_cast<std::size_t>(point_region[i])].push_back(B[i]);
+  std::vector<int> new_vox_region(new_vox.size(), -1);
+  for (std::size_t n = 0; n < new_idx.size(); ++n) {
+    if (in_before[new_vox_of[n]]) continue;
+    if (new_vox_region[new_vox_of[n]] < 0) new_vox_region[new_vox_of[n]] = new_region[n];
+    back_pts[static_cast<std::size_t>(new_region[n])].push_back(A[new_idx[n]]);
+  }
+  std::size_t new_voxels = 0;
+  for (int r : new_vox_region)
+    if (r >= 0) {
+      ++new_voxels;
+      ++R.regions[static_cast<std::size_t>(r)].new_voxels;
+    }
+  std::size_t core_voxels = 0;
+  for (const auto& rc : region_core) core_voxels += rc.size();
+  R.changed_voxels = core_voxels + new_voxels;
+  R.stages_ms["xor"] = msSince(t);
+
+  // 6. 2.5D volume: both surfaces rasterized on the plane over the region's footprint; per cell the mean
+  // height along the normal before minus after, times the cell area.
+  t = Clock::now();
+  if (!R.regions.empty()) {
+    const PlaneGrid g25(wall, P.cell_25d_m);
+    FlatIndex c25(1024);
+    std::vector<Cell25> cells25;
+    auto touch = [&](const Eigen::Vector3f& p, int r) {
+      const std::uint32_t c = c25.insert(g25.key(p));
+      if (c == cells25.size()) cells25.emplace_back();
+      if (cells25[c].region < 0) cells25[c].region = r;
+    };
+    for (std::size_t r = 0; r < R.regions.size(); ++r) {
+      for (const auto& p : front_pts[r]) touch(p, static_cast<int>(r));
+      for (const auto& p : back_pts[r]) touch(p, static_cast<int>(r));
+    }
+    for (std::size_t i = 0; i < B.size(); ++i)
+      if (status[i] == Visibility::Kept || status[i] == Visibility::SeenThrough) {
+        const std::uint32_t c = c25.find(g25.key(B[i]));
+        if (c == FlatIndex::kNone) continue;
+        cells25[c].hb += wall.signedDistance(B[i].cast<double>());
+        ++cells25[c].nb;
+      }
+    for (const auto& p : A) {
+      if (!finite(p)) continue;
+      const std::uint32_t c = c25.find(g25.key(p));
+      if (c == FlatIndex::kNone) continue;
+      const double h = wall.signedDistance(p.cast<double>());
+      if (h < -P.max_depth_m) continue;
+      cells25[c].ha += h;
+      ++cells25[c].na;
+    }
+    const double a25 = P.cell_25d_m * P.cell_25d_m;
+    for (const auto& c : cells25) {
+      if (!c.nb || !c.na) continue;
+      const double dh = c.hb / c.nb - c.ha / c.na;
+      auto& reg = R.regions[static_cast<std::size_t>(c.region)];
+      reg.volume_25d_m3 += a25 * dh;
+      reg.max_depth_m = std::max(reg.max_depth_m, dh);
+    }
+  }
+  R.stages_ms["volume_25d"] = msSince(t);
+
+  // 7. Hulls, per region (one hull over separate craters would span the intact wall between them).
+  t = Clock::now();
+  for (std::size_t r = 0; r < R.regions.size(); ++r) {
+    auto& reg = R.regions[r];
+    R.volume_25d_m3 += reg.volume_25d_m3;
+    reg.hull_points = front_pts[r].size() + back_pts[r].size();
+    R.xor_points.insert(R.xor_points.end(), front_pts[r].begin(), front_pts[r].end());
+    R.xor_points.insert(R.xor_points.end(), back_pts[r].begin(), back_pts[r].end());
+    if (P.hull == HullMode::None) continue;
+    std::vector<Eigen::Vector3f> sheets;
+    for (const auto* sheet : {&front_pts[r], &back_pts[r]})
+      for (const auto& p : smoothSheet(*sheet, pgrid.basis, P.voxel_m, P.noise_coeff_per_m)) sheets.push_back(p.cast<float>());
+    const auto pts = capPoints(sheets, P.max_hull_points, P.voxel_m);
+    const auto alpha_pts = capPoints(sheets, P.max_alpha_points, P.voxel_m);
+    if (P.hull == HullMode::Convex || P.hull == HullMode::Both) {
+      reg.volume_convex_m3 = convexHullVolume(pts).volume_m3;
+      R.volume_convex_m3 += reg.volume_convex_m3;
+    }
+    if (P.hull == HullMode::Concave || P.hull == HullMode::Both) {
+      // Automatic alpha: at least the smallest alpha that makes one solid (CGAL's optimal alpha), and at
+      // least a ball reaching from the removed surface half-way to the back plus a leaf, because the empty
+      // Delaunay spheres squeezed between the two surfaces have a radius of half the excavation depth.
+      const double r_fill = 0.5 * reg.max_depth_m + P.voxel_m;
+      const auto a = alphaShapeVolume(alpha_pts, P.alpha_m2, r_fill * r_fill);
+      reg.volume_concave_m3 = a.volume_m3;
+      reg.alpha_m2 = a.alpha_m2;
+      R.volume_concave_m3 += reg.volume_concave_m3;
+    }
+  }
+  R.stages_ms["hulls"] = msSince(t);
+
+  R.status = R.regions.empty() ? DiffResult::Status::NoChange : DiffResult::Status::Ok;
+  R.time_ms = msSince(t_start);
+  return R;
+}
+
+}  // namespace demoseg::change
