@@ -10,6 +10,7 @@ add_library(demoseg_core
   io/dataset.cpp
   io/backproject.cpp
   io/cloud_io.cpp
+  io/plot.cpp
 )
 add_library(demoseg::core ALIAS demoseg_core)
 set_target_properties(demoseg_core PROPERTIES EXPORT_NAME core OUTPUT_NAME demoseg_core
