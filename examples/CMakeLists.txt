@@ -3,3 +3,8 @@
 add_executable(read_dataset read_dataset.cpp)
 target_link_libraries(read_dataset PRIVATE demoseg::core)
 demoseg_set_warnings(read_dataset)
+
+# Change detection (issue 5): diff two frames, print area, volumes and progress.
+add_executable(measure_demolition measure_demolition.cpp)
+target_link_libraries(measure_demolition PRIVATE demoseg::core)
+demoseg_set_warnings(measure_demolition)

@@ -4,4 +4,6 @@ target_sources(demoseg_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/diff.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/hull_volume.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/instantiate.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/progress.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sequence.cpp
 )

@@ -2,6 +2,8 @@ add_executable(demoseg_tool
   demoseg/main.cpp
   demoseg/cmd_info.cpp
   demoseg/cmd_simulate.cpp
+  demoseg/cmd_diff.cpp
+  demoseg/cmd_progress.cpp
 )
 set_target_properties(demoseg_tool PROPERTIES OUTPUT_NAME demoseg RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(demoseg_tool PRIVATE demoseg::core CLI11::CLI11 nlohmann_json::nlohmann_json)

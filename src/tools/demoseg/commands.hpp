@@ -9,5 +9,7 @@ using Runner = std::function<int()>;
 
 void addInfo(CLI::App& app, Runner& run);
 void addSimulate(CLI::App& app, Runner& run);
+void addDiff(CLI::App& app, Runner& run);
+void addProgress(CLI::App& app, Runner& run);
 
 }  // namespace demoseg::tool

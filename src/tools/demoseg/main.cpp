@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   demoseg::tool::Runner run;
   demoseg::tool::addInfo(app, run);
   demoseg::tool::addSimulate(app, run);
+  demoseg::tool::addDiff(app, run);
+  demoseg::tool::addProgress(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

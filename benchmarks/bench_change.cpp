@@ -1,0 +1,97 @@
+// Speed of change detection (issue 5, item 6): a diff at 1 cm leaves on full 640x480 frames, and the hull
+// volumes, as medians over repeated runs, with reference runs in the same process: PCL's octree change
+// detector (pcl::octree::OctreePointCloudChangeDetector, the paper's [19]-style binary octree comparison,
+// without the visibility test, the filtering or the area) and a naive std::unordered_set voxel comparison.
+// Usage: bench_change [REPEATS]
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <unordered_set>
+
+#include <pcl/octree/octree_pointcloud_changedetector.h>
+
+#include "demoseg/change/diff.hpp"
+#include "demoseg/change/hull_volume.hpp"
+#include "synthetic.hpp"
+
+using namespace demoseg;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double ms(Clock::time_point a) { return std::chrono::duration<double, std::milli>(Clock::now() - a).count(); }
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int repeats = argc > 1 ? std::max(3, std::atoi(argv[1])) : 15;
+  test::SyntheticWall before, after;
+  // Six bricks pushed out and a 4 cm deep bowl: a typical move's worth of change, 1 m from the wall.
+  for (int i = 0; i < 3; ++i) after.boxes.push_back({Eigen::Vector3d(-0.2 + 0.07 * i, -0.1, 1.0), Eigen::Vector3d(-0.13 + 0.07 * i, -0.055, 1.035)});
+  for (int i = 0; i < 3; ++i) after.boxes.push_back({Eigen::Vector3d(-0.2 + 0.07 * i, -0.055, 1.0), Eigen::Vector3d(-0.13 + 0.07 * i, -0.01, 1.035)});
+  after.balls.push_back({Eigen::Vector3d(0.12, 0.05, 1.0 + 0.04 - 0.08), 0.08});
+  const auto b = before.cloud(Pose::Identity(), 1), a = after.cloud(Pose::Identity(), 2);
+  change::DiffInput<pcl::PointXYZ> in{b, a, Pose::Identity(), before.plane()};
+
+  change::DiffParams no_hull;
+  no_hull.hull = change::HullMode::None;
+  std::vector<double> t_diff, t_full, t_hulls, t_convex, t_alpha, t_pcl, t_naive;
+  change::DiffResult last;
+  for (int r = 0; r < repeats; ++r) {
+    auto t = Clock::now();
+    last = change::ChangeDetector(no_hull).run(in);
+    t_diff.push_back(ms(t));
+    t = Clock::now();
+    const auto full = change::ChangeDetector().run(in);
+    t_full.push_back(ms(t));
+    t_hulls.push_back(full.stages_ms.at("hulls"));
+    std::vector<Eigen::Vector3d> pts;
+    for (const auto& p : full.xor_points) pts.push_back(p.cast<double>());
+    t = Clock::now();
+    change::convexHullVolume(pts);
+    t_convex.push_back(ms(t));
+    std::vector<Eigen::Vector3d> few(pts.begin(), pts.begin() + std::min<std::size_t>(3000, pts.size()));
+    t = Clock::now();
+    change::alphaShapeVolume(few, 4e-4);
+    t_alpha.push_back(ms(t));
+    // Reference 1: PCL's octree change detector at the same leaf size (two buffers, switchBuffers).
+    t = Clock::now();
+    pcl::octree::OctreePointCloudChangeDetector<pcl::PointXYZ> oct(0.01);
+    oct.setInputCloud(b);
+    oct.addPointsFromInputCloud();
+    oct.switchBuffers();
+    oct.setInputCloud(a);
+    oct.addPointsFromInputCloud();
+    std::vector<int> idx;
+    oct.getPointIndicesFromNewVoxels(idx);
+    t_pcl.push_back(ms(t));
+    // Reference 2: naive voxel-set XOR with std::unordered_set.
+    t = Clock::now();
+    std::unordered_set<std::uint64_t> sb, sa;
+    auto key = [](const pcl::PointXYZ& p) {
+      return (static_cast<std::uint64_t>(std::floor(p.x * 100) + (1 << 20)) << 42) |
+             (static_cast<std::uint64_t>(std::floor(p.y * 100) + (1 << 20)) << 21) |
+             static_cast<std::uint64_t>(std::floor(p.z * 100) + (1 << 20));
+    };
+    for (const auto& p : *b) if (std::isfinite(p.z)) sb.insert(key(p));
+    for (const auto& p : *a) if (std::isfinite(p.z)) sa.insert(key(p));
+    std::size_t x = 0;
+    for (auto k : sb) x += !sa.count(k);
+    for (auto k : sa) x += !sb.count(k);
+    t_naive.push_back(ms(t));
+    if (x == 0) std::cerr << "";
+  }
+  std::cout << "bench_change: " << repeats << " repeats, 640x480 synthetic Kinect frames at 1 m, 1 cm leaves; "
+            << last.before_points << " + " << last.after_points << " points, " << last.regions.size() << " regions, area "
+            << last.area_m2 * 1e4 << " cm^2\n";
+  std::cout << "  diff (no hulls)        median " << median(t_diff) << " ms\n"
+            << "  diff + hulls           median " << median(t_full) << " ms (hull stage median " << median(t_hulls) << " ms)\n"
+            << "  convex hull alone      median " << median(t_convex) << " ms on all XOR points\n"
+            << "  alpha shape alone      median " << median(t_alpha) << " ms on 3000 points\n"
+            << "  ref: PCL octree change median " << median(t_pcl) << " ms (ratio ours/PCL " << median(t_diff) / median(t_pcl) << ")\n"
+            << "  ref: unordered_set XOR median " << median(t_naive) << " ms (ratio ours/naive " << median(t_diff) / median(t_naive) << ")\n";
+  return 0;
+}
