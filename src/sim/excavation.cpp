@@ -174,7 +174,7 @@ StepRecord ExcavationScenario::advance(int frame, const BasePose& true_base, Rng
       d.frame = frame;
       d.radius_m = rng.uniform(p.crater_radius_min_m, p.crater_radius_max_m);
       d.depth_m = rng.uniform(p.crater_depth_min_m, p.crater_depth_max_m);
-      const double x = std::clamp(true_base.x + rng.uniform(-0.3, 0.3), p.region_x_min + d.radius_m, p.region_x_max - d.radius_m);
+      const double x = std::clamp(true_base.x + rng.uniform(-0.4, 0.4), p.region_x_min + d.radius_m, p.region_x_max - d.radius_m);
       const double y = rng.uniform(p.region_y_min + d.radius_m, p.region_y_max - d.radius_m);
       d.a = d.b = Eigen::Vector2d(x, y);
       digs_.push_back(d);

@@ -10,9 +10,10 @@ namespace {
 
 // Boxes larger than this (floor, room walls) are not worth indexing: every camera ray may meet them anyway.
 constexpr double kGridBoxMaxSize_m = 0.25;
-// Ray-march step for height fields, metres along the ray. Craters and the trench are smooth on scales of
-// centimetres (docs/simulator.md), so a 1 mm step cannot step over a surface crossing.
-constexpr double kMarchStep_m = 0.001;
+// Ray-march step bounds for height fields, metres along the ray. The Lipschitz step never crosses the
+// surface; the floor keeps marching fast near it (bisection then finishes), the ceiling guards round-off.
+constexpr double kMarchMinStep_m = 1e-4;
+constexpr double kMarchMaxStep_m = 0.005;
 
 }  // namespace
 
@@ -128,34 +129,64 @@ double HeightFieldWall::excavatedVolume() const {
   return sum * cell_m * cell_m;
 }
 
-bool intersectHeightField(const HeightFieldWall& w, double max_depth_m, const Ray& ray, double t_min,
-                          double t_max, double* t, Eigen::Vector3d* n) {
+double HeightFieldWall::maxSlope() const {
+  double gx = 0, gy = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const double h = depth_m[static_cast<std::size_t>(j) * nx + i];
+      if (i + 1 < nx) gx = std::max(gx, std::abs(depth_m[static_cast<std::size_t>(j) * nx + i + 1] - h));
+      if (j + 1 < ny) gy = std::max(gy, std::abs(depth_m[static_cast<std::size_t>(j + 1) * nx + i] - h));
+    }
+  return std::hypot(gx, gy) / cell_m;
+}
+
+bool intersectHeightField(const HeightFieldWall& w, double max_depth_m, double max_slope, const Ray& ray,
+                          double t_min, double t_max, double* t, Eigen::Vector3d* n) {
   const Eigen::Vector3d& o = ray.origin;
   const Eigen::Vector3d& d = ray.dir;
-  if (d.z() <= 1e-9 || o.z() >= w.z_front) return false;  // seen from the front only
-  const auto inside = [&](const Eigen::Vector3d& p) {
-    return p.x() >= w.x_min && p.x() <= w.x_max && p.y() >= w.y_min && p.y() <= w.y_max;
-  };
-  // f(t) = z(t) - (z_front + h(x(t), y(t))): negative in the air in front of the surface.
+  // f(t) = z(t) - (z_front + h(x(t), y(t))): negative in the air in front of the surface, positive inside
+  // the wall. Only the slab z_front <= z <= z_front + max_depth can hold a crossing.
   const auto f = [&](double tt) {
     const Eigen::Vector3d p = o + tt * d;
     return p.z() - w.z_front - w.depthAt(p.x(), p.y());
   };
-  const double t0 = (w.z_front - o.z()) / d.z();
-  if (t0 >= t_max) return false;
-  const Eigen::Vector3d p0 = o + t0 * d;
-  if (!inside(p0)) return false;
-  double t_hit;
-  if (f(t0) >= 0) {
-    t_hit = t0;
+  const double z0 = w.z_front, z1 = w.z_front + max_depth_m + 1e-9;
+  double ts, te;
+  if (d.z() > 1e-12) {
+    ts = (z0 - o.z()) / d.z();
+    te = (z1 - o.z()) / d.z();
+  } else if (d.z() < -1e-12) {
+    // Rays leaving the wall (shadow rays from inside a crater toward the projector) can meet a crater rim.
+    ts = (z1 - o.z()) / d.z();
+    te = (z0 - o.z()) / d.z();
   } else {
-    const double t_end = std::min(t_max, (w.z_front + max_depth_m + 1e-6 - o.z()) / d.z());
-    double lo = t0, hi = t0;
+    if (o.z() < z0 || o.z() > z1) return false;
+    ts = t_min;
+    te = t_max;
+  }
+  ts = std::max(ts, t_min);
+  te = std::min(te, t_max);
+  if (ts > te) return false;
+  const auto inside = [&](double tt) {
+    const Eigen::Vector3d p = o + tt * d;
+    return p.x() >= w.x_min && p.x() <= w.x_max && p.y() >= w.y_min && p.y() <= w.y_max;
+  };
+  double t_hit;
+  if (f(ts) >= 0) {
+    // Entering solid wall right where the ray enters the slab: the intact face, or a ray that starts in the
+    // wall (then there is no first surface to report).
+    if (ts <= t_min) return false;
+    t_hit = ts;
+  } else {
+    // |df/dt| <= |d_z| + max_slope * |d_xy|, so a step of |f| / that rate cannot pass the surface.
+    const double rate = std::abs(d.z()) + max_slope * std::hypot(d.x(), d.y()) + 1e-12;
+    double lo = ts, hi = ts, f_hi = f(ts);
     bool bracketed = false;
-    while (hi < t_end) {
+    while (hi < te) {
       lo = hi;
-      hi = std::min(hi + kMarchStep_m, t_end);
-      if (f(hi) >= 0) {
+      hi = std::min(hi + std::clamp(-f_hi / rate, kMarchMinStep_m, kMarchMaxStep_m), te);
+      f_hi = f(hi);
+      if (f_hi >= 0) {
         bracketed = true;
         break;
       }
@@ -167,11 +198,10 @@ bool intersectHeightField(const HeightFieldWall& w, double max_depth_m, const Ra
     }
     t_hit = hi;
   }
-  if (t_hit <= t_min || t_hit >= t_max) return false;
+  if (t_hit <= t_min || t_hit >= t_max || !inside(t_hit)) return false;
   const Eigen::Vector3d p = o + t_hit * d;
-  if (!inside(p)) return false;
   const Eigen::Vector2d g = w.gradientAt(p.x(), p.y());
-  // Surface z = z_front + h(x, y); its normal toward the viewer (-z side) is (h_x, h_y, -1), normalized.
+  // Surface z = z_front + h(x, y); its normal toward the air (the -z side) is (h_x, h_y, -1), normalized.
   *n = Eigen::Vector3d(g.x(), g.y(), -1.0).normalized();
   *t = t_hit;
   return true;
@@ -232,6 +262,7 @@ void Scene::build() {
     }
   }
   height_field_max_m_ = has_height_field_ ? height_field_.maxDepth() : 0.0;
+  height_field_slope_ = has_height_field_ ? height_field_.maxSlope() : 0.0;
   built_ = true;
 }
 
@@ -299,7 +330,7 @@ bool Scene::trace(const Ray& ray, double t_min, double t_max, Hit* hit) const {
     *hit = Hit{t, n, kObstacle, tube.albedo, tube.id};
   }
   if (has_height_field_ &&
-      intersectHeightField(height_field_, height_field_max_m_, ray, t_min, best, &t, &n)) {
+      intersectHeightField(height_field_, height_field_max_m_, height_field_slope_, ray, t_min, best, &t, &n)) {
     if (AnyHit) return true;
     found = true;
     best = t;

@@ -26,15 +26,15 @@ struct Dig {
 
 struct ExcavationParams {
   // The dug region (world x, y); digs stay inside it, and the height-field grid covers it with a margin.
-  double region_x_min = -0.40, region_x_max = 0.40, region_y_min = -0.60, region_y_max = -0.08;
+  double region_x_min = -0.55, region_x_max = 0.55, region_y_min = -0.68, region_y_max = -0.05;
   double cell_m = 0.002;          ///< height-field node spacing (smaller than a Kinect pixel at 0.85 m: 1.5 mm)
   double linear_until_m = 0.06;   ///< digs add exactly up to this total depth ...
   double cap_m = 0.085;           ///< ... then saturate smoothly toward this ("up to about 8 cm")
-  int craters_min = 2, craters_max = 3;       ///< new craters per step
-  double crater_radius_min_m = 0.05, crater_radius_max_m = 0.12;
-  double crater_depth_min_m = 0.012, crater_depth_max_m = 0.035;
+  int craters_min = 5, craters_max = 6;       ///< new craters per step
+  double crater_radius_min_m = 0.07, crater_radius_max_m = 0.16;
+  double crater_depth_min_m = 0.015, crater_depth_max_m = 0.04;
   // The trench: horizontal, lengthened and deepened at every step.
-  double trench_y_m = -0.26, trench_x_start_m = -0.32, trench_radius_m = 0.035;
+  double trench_y_m = -0.26, trench_x_start_m = -0.45, trench_radius_m = 0.05;
   double trench_growth_min_m = 0.05, trench_growth_max_m = 0.09, trench_deepen_m = 0.012, trench_depth_max_m = 0.06;
   double standoff_m = 0.85, camera_height_m = 0.36, camera_forward_m = 0.10, camera_target_height_m = 0.32;
   SweepPlan sweep;

@@ -63,6 +63,9 @@ struct HeightFieldWall {
   double depthAt(double x, double y) const;           ///< bilinear h(x, y), 0 outside the grid
   Eigen::Vector2d gradientAt(double x, double y) const;  ///< (dh/dx, dh/dy) by central differences
   double maxDepth() const;
+  /// Largest |grad h| of the bilinear surface (a Lipschitz bound: within a cell each partial derivative
+  /// interpolates the node differences along it), for safe ray-march steps.
+  double maxSlope() const;
   /// Exact integral of h over the plane: the volume removed from the intact wall, m^3 (trapezoid weights over
   /// the nodes integrate a bilinear interpolant exactly).
   double excavatedVolume() const;
@@ -94,7 +97,7 @@ class Scene {
   std::vector<Box> boxes_;
   std::vector<Tube> tubes_;
   HeightFieldWall height_field_;
-  double height_field_max_m_ = 0.0;
+  double height_field_max_m_ = 0.0, height_field_slope_ = 0.0;
   bool has_height_field_ = false;
   bool built_ = false;
   // Grid over small boxes (largest side below kGridBoxMaxSize_m); large boxes are always tested.
@@ -110,10 +113,12 @@ bool intersectBox(const Box& b, const Ray& ray, double t_min, double t_max, doub
 /// Finite cylinder with flat end caps; fills t and the outward normal.
 bool intersectCylinder(const Cylinder& c, const Ray& ray, double t_min, double t_max, double* t,
                        Eigen::Vector3d* n);
-/// Height-field wall seen from its front (z < z_front), by ray marching in 1 mm steps along the ray and
-/// bisection to 1e-7 m. `max_depth_m` bounds h (maxDepth()), so marching stops where no surface can be.
-/// The wall's sides are not modelled: make it wider than any view of it.
-bool intersectHeightField(const HeightFieldWall& w, double max_depth_m, const Ray& ray, double t_min,
-                          double t_max, double* t, Eigen::Vector3d* n);
+/// Height-field wall, by ray marching through the slab that can hold the surface (z_front .. z_front +
+/// max_depth_m, max_depth_m >= maxDepth()) and bisection to 1e-7 m. Steps are as long as the slope bound
+/// max_slope (>= maxSlope()) proves safe, at least 0.1 mm and at most 5 mm. Rays may start in front of the
+/// wall or in the air of a crater (shadow rays). The wall's sides are not modelled: make it wider than any
+/// view of it.
+bool intersectHeightField(const HeightFieldWall& w, double max_depth_m, double max_slope, const Ray& ray,
+                          double t_min, double t_max, double* t, Eigen::Vector3d* n);
 
 }  // namespace demoseg::sim
