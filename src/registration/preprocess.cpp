@@ -95,7 +95,9 @@ void finalizeScan(ScanView& view, const ScanParams& params) {
     for (int u = 0; u < lw; ++u) {
       const Eigen::Vector3f& p = view.level_points[static_cast<std::size_t>(v) * lw + u];
       if (!ScanView::valid(p)) continue;
-      const int r = std::clamp(static_cast<int>(std::lround(params.normal_radius_m * f_level / p.z())), 1, 12);
+      // The metric radius grows like the noise (z^2) beyond 1 m, so far normals stay as reliable as near ones.
+      const double radius_m = params.normal_radius_m * std::max(1.0, static_cast<double>(p.z() * p.z()));
+      const int r = std::clamp(static_cast<int>(std::lround(radius_m * f_level / p.z())), 1, 12);
       double m[10];
       mom.window(std::max(0, u - r), std::max(0, v - r), std::min(lw - 1, u + r), std::min(lh - 1, v + r), m);
       const double n = m[0];

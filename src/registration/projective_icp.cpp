@@ -19,7 +19,7 @@ namespace {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
-enum class Assoc { NotProjectable, NoTarget, Gated, Ok };
+enum class Assoc { NotProjectable, NoTarget, NoNormal, Gated, Ok };
 
 // Finds the target point (and its normal) nearest to `p` (in target coordinates) among the 3x3 level pixels
 // around its projection.
@@ -31,7 +31,7 @@ Assoc associate(const ScanView& tgt, const Eigen::Vector3f& p, float gate_m, Eig
   const int U = static_cast<int>(std::lround(u)), V = static_cast<int>(std::lround(v));
   if (U < 0 || V < 0 || U >= tgt.level_width || V >= tgt.level_height) return Assoc::NotProjectable;
   float best = gate_m * gate_m;
-  bool any = false, found = false;
+  bool any = false, any_normal = false, found = false;
   for (int dv = -1; dv <= 1; ++dv) {
     const int y = V + dv;
     if (y < 0 || y >= tgt.level_height) continue;
@@ -40,8 +40,10 @@ Assoc associate(const ScanView& tgt, const Eigen::Vector3f& p, float gate_m, Eig
       if (x < 0 || x >= tgt.level_width) continue;
       const std::size_t i = static_cast<std::size_t>(y) * tgt.level_width + x;
       const Eigen::Vector3f& t = tgt.level_points[i];
-      if (!ScanView::valid(t) || !ScanView::valid(tgt.level_normals[i])) continue;
+      if (!ScanView::valid(t)) continue;
       any = true;
+      if (!ScanView::valid(tgt.level_normals[i])) continue;
+      any_normal = true;
       const float d2 = (t - p).squaredNorm();
       if (d2 < best) {
         best = d2;
@@ -52,7 +54,8 @@ Assoc associate(const ScanView& tgt, const Eigen::Vector3f& p, float gate_m, Eig
     }
   }
   if (found) return Assoc::Ok;
-  return any ? Assoc::Gated : Assoc::NoTarget;
+  if (!any) return Assoc::NoTarget;
+  return any_normal ? Assoc::Gated : Assoc::NoNormal;
 }
 
 Pose applyLeft(const Vector6d& xi, const Pose& T) {
@@ -75,7 +78,7 @@ struct Accumulated {
   Matrix6d H = Matrix6d::Zero();
   Vector6d g = Vector6d::Zero();
   double sse = 0.0;
-  std::size_t inliers = 0, projectable = 0, overlapping = 0;
+  std::size_t inliers = 0, projectable = 0, overlapping = 0, candidates = 0;
 };
 
 Accumulated accumulate(const ScanView& src, const ScanView& tgt, const Pose& T, const RegistrationParams& p,
@@ -86,11 +89,15 @@ Accumulated accumulate(const ScanView& src, const ScanView& tgt, const Pose& T, 
   for (const Eigen::Vector3f& ps : src.samples) {
     const Eigen::Vector3f pt = R * ps + t;
     Eigen::Vector3f q = Eigen::Vector3f::Zero(), n = Eigen::Vector3f::Zero();
-    const Assoc a = associate(tgt, pt, gate_m, q, n);
+    // The gate never closes below the sensor's own noise at that depth (far points are noisier).
+    const float gate = std::max(gate_m, static_cast<float>(6.0 * p.noise.sigma(pt.z())));
+    const Assoc a = associate(tgt, pt, gate, q, n);
     if (a == Assoc::NotProjectable) continue;
     ++acc.projectable;
     if (a == Assoc::NoTarget) continue;
     ++acc.overlapping;
+    if (a == Assoc::NoNormal) continue;
+    ++acc.candidates;
     if (a != Assoc::Ok) continue;
     const double r = n.dot(pt - q);
     const double sigma = p.noise.sigma(q.z());
@@ -180,7 +187,7 @@ RefineResult evaluateAlignment(const ScanView& src, const ScanView& tgt, const P
   r.T_target_source = T;
   r.inliers = acc.inliers;
   r.rmse_m = acc.inliers ? std::sqrt(acc.sse / acc.inliers) : 0.0;
-  r.inlier_fraction = acc.projectable ? static_cast<double>(acc.inliers) / acc.projectable : 0.0;
+  r.inlier_fraction = acc.candidates ? static_cast<double>(acc.inliers) / acc.candidates : 0.0;
   r.overlap_fraction = src.samples.empty() ? 0.0 : static_cast<double>(acc.overlapping) / src.samples.size();
   r.hessian = acc.H;
   return r;

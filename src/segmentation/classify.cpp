@@ -28,7 +28,10 @@ LabelImage classifyPoints(const ScanView& view, const Plane& plane, const WallRe
         l = kObstacle;
         if (h > p.max_obstacle_height_m) l = kOther;
       }
-      if (l != kOther && region && !region->contains(region->frame.to2d(x.cast<double>()), p.region_margin_m)) l = kOther;
+      if (l != kOther && region) {
+        const double margin = l == kObstacle ? p.obstacle_region_margin_m : p.wall_region_margin_m;
+        if (!region->contains(region->frame.to2d(x.cast<double>()), margin)) l = kOther;
+      }
       labels.data[i] = l;
     }
   if (p.remove_isolated) {

@@ -182,22 +182,50 @@ WallPlaneResult detectWallPlane(const ScanView& view, const WallPlaneParams& p, 
       if (!taken[i]) rest.push_back(i);
     active.swap(rest);
   }
+  // Central coverage, counted in pixels of the level image (image area, unlike voxel counts, does not
+  // favour far surfaces).
+  {
+    const int lw = view.level_width, lh = view.level_height;
+    const int u0 = static_cast<int>(lw * (0.5 - p.central_window / 2)), u1 = static_cast<int>(lw * (0.5 + p.central_window / 2));
+    const int v0 = static_cast<int>(lh * (0.5 - p.central_window / 2)), v1 = static_cast<int>(lh * (0.5 + p.central_window / 2));
+    std::vector<std::size_t> hits(result.candidates.size(), 0);
+    std::size_t valid = 0;
+    for (int v = v0; v < v1; ++v)
+      for (int u = u0; u < u1; ++u) {
+        const Eigen::Vector3f& x = view.level_points[static_cast<std::size_t>(v) * lw + u];
+        if (!ScanView::valid(x)) continue;
+        ++valid;
+        const Eigen::Vector3d q = x.cast<double>();
+        for (std::size_t c = 0; c < result.candidates.size(); ++c)
+          hits[c] += std::abs(result.candidates[c].plane.signedDistance(q)) < band(p, noise, q.z());
+      }
+    for (std::size_t c = 0; c < result.candidates.size(); ++c) {
+      auto& cand = result.candidates[c];
+      cand.central_coverage = valid ? static_cast<double>(hits[c]) / valid : 0.0;
+      if (cand.accepted && cand.central_coverage < p.min_central_coverage) {
+        cand.accepted = false;
+        cand.reason = "covers too little of the image centre";
+      }
+    }
+  }
   int chosen = -1;
   for (std::size_t i = 0; i < result.candidates.size(); ++i) {
     if (!result.candidates[i].accepted) continue;
-    if (chosen < 0 || result.candidates[i].distance_m < result.candidates[chosen].distance_m) chosen = static_cast<int>(i);
+    if (chosen < 0 || result.candidates[i].central_coverage > result.candidates[chosen].central_coverage) chosen = static_cast<int>(i);
   }
   if (chosen < 0) {
     std::ostringstream s;
     s << "first frame: no dominant plane facing the camera (need >= " << need << " of " << pts.size()
-      << " voxel samples within " << p.max_facing_angle_deg << " deg of the line of sight); found:";
+      << " voxel samples, within " << p.max_facing_angle_deg << " deg of the line of sight, covering >= "
+      << 100 * p.min_central_coverage << " % of the image centre); found:";
     if (result.candidates.empty()) s << " none";
     for (const auto& c : result.candidates)
-      s << " [" << c.support << " samples, " << c.facing_angle_deg << " deg, " << c.distance_m << " m]";
+      s << " [" << c.support << " samples, " << c.facing_angle_deg << " deg, " << c.distance_m << " m, "
+        << 100 * c.central_coverage << " % of the centre]";
     throw DataError(s.str());
   }
   for (std::size_t i = 0; i < result.candidates.size(); ++i) {
-    if (static_cast<int>(i) != chosen && result.candidates[i].accepted) result.candidates[i].reason = "farther than the chosen wall";
+    if (static_cast<int>(i) != chosen && result.candidates[i].accepted) result.candidates[i].reason = "covers less of the image centre than the chosen wall";
   }
   // Final fit in a band set by the sensor noise at each point, so the plane is not pulled by what stands on
   // the wall or by the wall's edges.

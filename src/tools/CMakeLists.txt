@@ -1,6 +1,8 @@
 add_executable(demoseg_tool
   demoseg/main.cpp
   demoseg/cmd_info.cpp
+  demoseg/cmd_segment.cpp
+  demoseg/cmd_bench.cpp
   demoseg/cmd_simulate.cpp
   demoseg/cmd_diff.cpp
   demoseg/cmd_progress.cpp

@@ -68,7 +68,7 @@ PosePrior odometryPrior(const Pose& T_target_source_odom, const RegistrationPara
 struct RefineResult {
   Pose T_target_source = Pose::Identity();
   double rmse_m = 0.0;             ///< RMS point-to-plane residual of the inliers
-  double inlier_fraction = 0.0;    ///< inliers / source samples that project into the target
+  double inlier_fraction = 0.0;    ///< inliers / samples that found target points with normals
   double overlap_fraction = 0.0;   ///< source samples that project onto valid target pixels / all samples
   std::size_t inliers = 0;
   int iterations = 0;

@@ -15,7 +15,10 @@ struct ClassifyParams {
   double plane_sigma_m = 0.001;        ///< uncertainty of a propagated plane along its normal
   double max_obstacle_height_m = 0.5;  ///< obstacles are attached to the wall; farther things are not on it
   double max_wall_depth_m = 0.3;       ///< deeper than this behind the plane is the room, not the wall
-  double region_margin_m = -0.01;      ///< < 0 shrinks the wall region: the floor meets the wall at its edge
+  /// Obstacles must lie inside the wall region shrunk by this much: the floor meets the wall at its edge.
+  double obstacle_region_margin_m = -0.01;
+  /// Wall points may lie this far outside the region: the wall's own top and side faces project on its edge.
+  double wall_region_margin_m = 0.03;
   bool remove_isolated = true;         ///< an obstacle pixel with no obstacle neighbour is sensor noise
 };
 

@@ -1,8 +1,9 @@
 #pragma once
 // First-frame wall detection (paper Sect. 4.3): while the wall is still intact it is the plane the robot
 // faces. Not simply the plane with most points: after voxel downsampling a room wall 1.5 m behind (or the
-// floor) can outnumber the target wall, so candidates from sequential RANSAC are filtered by how squarely
-// they face the camera and the nearest well-supported one wins.
+// floor) can outnumber the target wall. The robot points its sensor at its work (it approaches and aligns
+// to the wall, paper Sect. 2.2), so among the candidates of sequential RANSAC the one that covers most of
+// the central part of the image wins; planes seen nearly edge-on are never the target.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,7 +21,9 @@ struct WallPlaneParams {
   int max_candidates = 4;
   double min_support_fraction = 0.08;  ///< of the voxel samples
   std::size_t min_support_points = 200;
-  double max_facing_angle_deg = 35.0;  ///< the robot approaches and aligns to the wall (paper Sect. 2.2)
+  double max_facing_angle_deg = 70.0;  ///< beyond this a plane is seen edge-on (a floor, a side wall)
+  double central_window = 0.5;         ///< the central part of the image: this fraction of width and height
+  double min_central_coverage = 0.2;   ///< of the central valid pixels, for the chosen wall
   std::uint64_t seed = 1;
 };
 
@@ -50,6 +53,7 @@ struct PlaneCandidate {
   std::size_t support = 0;
   double facing_angle_deg = 0.0;
   double distance_m = 0.0;
+  double central_coverage = 0.0;  ///< fraction of the valid central pixels on this plane
   bool accepted = false;
   std::string reason;
 };

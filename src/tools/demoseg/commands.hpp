@@ -8,6 +8,8 @@ namespace demoseg::tool {
 using Runner = std::function<int()>;
 
 void addInfo(CLI::App& app, Runner& run);
+void addSegment(CLI::App& app, Runner& run);
+void addBench(CLI::App& app, Runner& run);
 void addSimulate(CLI::App& app, Runner& run);
 void addDiff(CLI::App& app, Runner& run);
 void addProgress(CLI::App& app, Runner& run);

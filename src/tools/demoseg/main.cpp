@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   demoseg::tool::Runner run;
   demoseg::tool::addInfo(app, run);
+  demoseg::tool::addSegment(app, run);
+  demoseg::tool::addBench(app, run);
   demoseg::tool::addSimulate(app, run);
   demoseg::tool::addDiff(app, run);
   demoseg::tool::addProgress(app, run);

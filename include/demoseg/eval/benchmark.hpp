@@ -1,0 +1,61 @@
+#pragma once
+// The paper's Table 1 / Fig. 9 evaluation: run a propagator variant over a dataset and measure, per frame,
+// plane displacement, segmentation index, pose error and obstacle errors, against the simulator's exact
+// ground truth and against the paper's own ground truth (RANSAC planar matching run on each frame).
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "demoseg/io/dataset.hpp"
+#include "demoseg/segmentation/propagator.hpp"
+
+namespace demoseg::eval {
+
+struct FrameScore {
+  std::size_t index = 0;
+  std::string status;
+  double time_ms = 0.0;
+  std::map<std::string, double> stages_ms;
+  // exact ground truth (NaN when the dataset has none)
+  double angle_deg = NAN, offset_mm = NAN, seg_index_pct = NAN;
+  double pose_err_mm = NAN, pose_err_deg = NAN;  ///< estimated pose (camera k -> 0) vs truth
+  double odom_err_mm = NAN, odom_err_deg = NAN;  ///< the odometry's own, same terms
+  int obstacles_missed = 0, obstacles_spurious = 0;
+  bool obstacle_error = false;
+  std::size_t obstacles = 0, cylinders = 0;
+  // the paper's RANSAC ground truth (NaN when RANSAC finds no wall on the frame)
+  double ransac_angle_deg = NAN, ransac_offset_mm = NAN, ransac_seg_index_pct = NAN;
+};
+
+struct Stat {
+  double mean = NAN, std = NAN, median = NAN, max = NAN;
+  std::size_t n = 0;
+};
+Stat stat(const std::vector<double>& values);  ///< ignores NaN
+
+struct VariantScore {
+  std::string variant;
+  std::vector<FrameScore> frames;
+  Stat time_ms, angle_deg, offset_mm, seg_index_pct, pose_err_mm, pose_err_deg, odom_err_mm;
+  Stat ransac_angle_deg, ransac_offset_mm, ransac_seg_index_pct;
+  int errors = 0;  ///< frames with an obstacle error
+  int lost = 0, feedback = 0;
+  double worst_pose_excess_mm = NAN;  ///< max over frames of (pose error - odometry error)
+};
+
+struct BenchOptions {
+  std::size_t max_frames = 0;  ///< 0 = all
+  std::uint64_t seed = 42;
+  bool ransac_truth = true;
+  std::function<void(std::size_t done, std::size_t total)> progress;
+};
+
+/// Throws IoError/DataError for unreadable datasets or a first frame without a wall.
+VariantScore runVariant(const io::Dataset& ds, const std::string& variant, const BenchOptions& options = {});
+
+/// Scores one frame result against the dataset's ground truth for frame k.
+FrameScore scoreFrame(const io::Dataset& ds, std::size_t k, const FrameResult& r, const ScanView& view,
+                      const PropagatorParams& params, bool ransac_truth);
+
+}  // namespace demoseg::eval

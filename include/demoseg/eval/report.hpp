@@ -1,0 +1,25 @@
+#pragma once
+// Benchmark reports: the Table 1 text next to the paper's figures, JSON, Markdown and Fig. 9 PNG plots.
+#include <string>
+#include <vector>
+
+#include "demoseg/eval/benchmark.hpp"
+
+namespace demoseg::eval {
+
+/// The paper's Table 1 row for a variant (mean time s, plane displacement mean/std, segmentation index
+/// mean/std, errors of 30); false if the variant is not in the paper.
+struct PaperRow {
+  double time_s, plane_mean, plane_std, seg_mean, seg_std;
+  int errors;
+};
+bool paperRow(const std::string& variant, PaperRow& row);
+
+std::string table1Text(const std::vector<VariantScore>& scores, const std::string& dataset);
+std::string table1Markdown(const std::vector<VariantScore>& scores, const std::string& dataset);
+void writeBenchJson(const std::string& path, const std::vector<VariantScore>& scores, const std::string& dataset);
+/// table1.md, bench.json and, when the refined and naive-no-feedback variants ran, fig9_plane.png and
+/// fig9_segmentation.png.
+void writeBenchReport(const std::string& folder, const std::vector<VariantScore>& scores, const std::string& dataset);
+
+}  // namespace demoseg::eval

@@ -1,0 +1,131 @@
+#include "demoseg/eval/benchmark.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <pcl/point_types.h>
+
+#include "demoseg/core/error.hpp"
+#include "demoseg/eval/metrics.hpp"
+#include "demoseg/registration/preprocess.hpp"
+
+namespace demoseg::eval {
+
+Stat stat(const std::vector<double>& values) {
+  std::vector<double> v;
+  for (double x : values)
+    if (std::isfinite(x)) v.push_back(x);
+  Stat s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  double sum = 0;
+  for (double x : v) sum += x;
+  s.mean = sum / v.size();
+  double ss = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.std = v.size() > 1 ? std::sqrt(ss / (v.size() - 1)) : 0.0;
+  std::sort(v.begin(), v.end());
+  s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  s.max = v.back();
+  return s;
+}
+
+FrameScore scoreFrame(const io::Dataset& ds, std::size_t k, const FrameResult& r, const ScanView& view,
+                      const PropagatorParams& params, bool ransac_truth) {
+  FrameScore f;
+  f.index = k;
+  f.status = toString(r.status);
+  f.time_ms = r.time_ms;
+  f.stages_ms = r.stages_ms;
+  f.obstacles = r.obstacles.size();
+  for (const auto& o : r.obstacles) f.cylinders += o.type == Obstacle::Type::Cylinder;
+
+  const auto labels = ds.labels(k);
+  const auto true_k = ds.truePose(k);
+  const auto true_0 = ds.truePose(0);
+  if (true_k && true_0) {
+    const Pose truth = true_0->inverse() * *true_k;
+    const Pose odom = ds.odometry(0).inverse() * ds.odometry(k);
+    const PoseError pe = poseError(r.pose, truth), oe = poseError(odom, truth);
+    f.pose_err_mm = 1000 * pe.translation_m;
+    f.pose_err_deg = pe.rotation_deg;
+    f.odom_err_mm = 1000 * oe.translation_m;
+    f.odom_err_deg = oe.rotation_deg;
+  }
+  if (labels) f.seg_index_pct = segmentationIndex(r.labels, *labels).percent();
+  if (labels && true_k && ds.scene() && ds.scene()->plane) {
+    const Pose T_cam_world = true_k->inverse();
+    const Plane truth = ds.scene()->plane->transformed(T_cam_world);
+    if (const auto c = wallCentre(view, *labels, truth)) {
+      const auto d = planeDisplacement(r.plane, truth, *c);
+      f.angle_deg = d.angle_deg;
+      f.offset_mm = 1000 * d.offset_m;
+    }
+    std::vector<Cylinder> cyl;
+    for (const auto& c : ds.scene()->cylinders) cyl.push_back(c.transformed(T_cam_world));
+    const ObstacleCheck oc = checkObstacles(r.obstacles, cyl, view, *labels);
+    f.obstacles_missed = oc.missed;
+    f.obstacles_spurious = oc.spurious;
+    f.obstacle_error = oc.error();
+  }
+  if (ransac_truth) {
+    // The paper's ground truth: RANSAC planar matching on this very frame. It only works while the wall
+    // is planar; on an excavated wall it fails or finds the wrong plane, which is the point of the exact one.
+    try {
+      const WallPlaneResult w = detectWallPlane(view, params.wall, params.registration.noise);
+      const LabelImage rl = classifyPoints(view, w.plane, &w.region, params.classify, params.registration.noise);
+      if (const auto c = wallCentre(view, rl, w.plane)) {
+        const auto d = planeDisplacement(r.plane, w.plane, *c);
+        f.ransac_angle_deg = d.angle_deg;
+        f.ransac_offset_mm = 1000 * d.offset_m;
+      }
+      f.ransac_seg_index_pct = segmentationIndex(r.labels, rl).percent();
+    } catch (const DataError&) {
+    }
+  }
+  return f;
+}
+
+VariantScore runVariant(const io::Dataset& ds, const std::string& variant, const BenchOptions& o) {
+  PropagatorParams params = variantParams(variant);
+  params.setSeed(o.seed);
+  Propagator prop(params);
+  VariantScore vs;
+  vs.variant = variant;
+  const std::size_t n = o.max_frames ? std::min(o.max_frames, ds.size()) : ds.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto frame = ds.frame<pcl::PointXYZ>(k);
+    // The propagator prepares its own view (timed); the scorer needs one too, outside the timing.
+    const FrameResult r = prop.process(*frame.cloud, ds.camera(), frame.odometry, frame.timestamp);
+    const ScanView view = prepareScan(*frame.cloud, ds.camera(), params.scan, frame.odometry, frame.timestamp);
+    vs.frames.push_back(scoreFrame(ds, k, r, view, params, o.ransac_truth));
+    if (o.progress) o.progress(k + 1, n);
+  }
+  auto col = [&](double FrameScore::*m) {
+    std::vector<double> v;
+    for (const auto& f : vs.frames) v.push_back(f.*m);
+    return stat(v);
+  };
+  vs.time_ms = col(&FrameScore::time_ms);
+  vs.angle_deg = col(&FrameScore::angle_deg);
+  vs.offset_mm = col(&FrameScore::offset_mm);
+  vs.seg_index_pct = col(&FrameScore::seg_index_pct);
+  vs.pose_err_mm = col(&FrameScore::pose_err_mm);
+  vs.pose_err_deg = col(&FrameScore::pose_err_deg);
+  vs.odom_err_mm = col(&FrameScore::odom_err_mm);
+  vs.ransac_angle_deg = col(&FrameScore::ransac_angle_deg);
+  vs.ransac_offset_mm = col(&FrameScore::ransac_offset_mm);
+  vs.ransac_seg_index_pct = col(&FrameScore::ransac_seg_index_pct);
+  for (const auto& f : vs.frames) {
+    vs.errors += f.obstacle_error;
+    vs.lost += f.status == "lost";
+    vs.feedback += f.status == "feedback";
+    if (std::isfinite(f.pose_err_mm) && std::isfinite(f.odom_err_mm)) {
+      const double e = f.pose_err_mm - f.odom_err_mm;
+      vs.worst_pose_excess_mm = std::isfinite(vs.worst_pose_excess_mm) ? std::max(vs.worst_pose_excess_mm, e) : e;
+    }
+  }
+  return vs;
+}
+
+}  // namespace demoseg::eval

@@ -1,0 +1,71 @@
+// `demoseg bench DATASET [--variant V ...] --json FILE --report DIR`: the paper's Table 1 on a dataset, each
+// variant's row next to the paper's figures, per-frame results as JSON, the table as Markdown, and Fig. 9
+// (refined vs naive without feedback, per frame) as PNG plots.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "demoseg/core/error.hpp"
+#include "demoseg/eval/benchmark.hpp"
+#include "demoseg/eval/report.hpp"
+#include "progress.hpp"
+
+namespace fs = std::filesystem;
+
+namespace demoseg::tool {
+namespace {
+
+struct BenchCmd {
+  std::string dataset, json, report;
+  std::vector<std::string> variants;
+  std::size_t frames = 0;
+  std::uint64_t seed = 42;
+  bool no_ransac = false;
+};
+
+int runBench(const BenchCmd& o) {
+  const auto ds = io::Dataset::open(o.dataset);
+  std::vector<std::string> variants = o.variants.empty() ? variantNames() : o.variants;
+  std::vector<eval::VariantScore> scores;
+  for (const auto& v : variants) {
+    ProgressBar bar("bench " + v, o.frames ? std::min(o.frames, ds.size()) : ds.size());
+    eval::BenchOptions opt;
+    opt.max_frames = o.frames;
+    opt.seed = o.seed;
+    opt.ransac_truth = !o.no_ransac;
+    opt.progress = [&bar](std::size_t d, std::size_t) { bar.update(d); };
+    scores.push_back(eval::runVariant(ds, v, opt));
+    bar.done();
+  }
+  std::cout << eval::table1Text(scores, o.dataset);
+  if (!o.json.empty()) eval::writeBenchJson(o.json, scores, o.dataset);
+  if (!o.report.empty()) eval::writeBenchReport(o.report, scores, o.dataset);
+  int lost = 0;
+  for (const auto& s : scores) lost += s.lost;
+  std::cout << "bench: " << scores.size() << " variants on " << ds.size() << " frames of " << o.dataset << ", "
+            << lost << " lost frames in all" << (o.report.empty() ? "" : ", report in " + o.report) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void addBench(CLI::App& app, Runner& run) {
+  auto* cmd = app.add_subcommand("bench", "Reproduce the paper's Table 1 and Fig. 9 on a dataset");
+  auto o = std::make_shared<BenchCmd>();
+  cmd->add_option("dataset", o->dataset, "dataset folder")->required();
+  cmd->add_option("--variant", o->variants, "variants to run (default: all four)")->check(CLI::IsMember(variantNames()));
+  cmd->add_option("--json", o->json, "write per-frame and summary results as JSON");
+  cmd->add_option("--report", o->report, "write table1.md, fig9_*.png and bench.json into this folder");
+  cmd->add_option("--frames", o->frames, "only the first N frames")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", o->seed, "seed of every randomized stage");
+  cmd->add_flag("--no-ransac-truth", o->no_ransac, "skip the paper's RANSAC ground truth");
+  cmd->callback([&run, o] { run = [o] { return runBench(*o); }; });
+}
+
+}  // namespace demoseg::tool
