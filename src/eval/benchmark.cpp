@@ -79,7 +79,14 @@ FrameScore scoreFrame(const io::Dataset& ds, std::size_t k, const FrameResult& r
         f.ransac_angle_deg = d.angle_deg;
         f.ransac_offset_mm = 1000 * d.offset_m;
       }
-      f.ransac_seg_index_pct = segmentationIndex(r.labels, rl).percent();
+      // Only the plane-based split is compared: pixels both label wall or obstacle (the wall regions of
+      // the two methods differ at their edges, and that is not what this ground truth measures).
+      LabelImage est = r.labels, ref = rl;
+      for (std::size_t i = 0; i < est.data.size(); ++i) {
+        const bool both = (est.data[i] == kWall || est.data[i] == kObstacle) && (ref.data[i] == kWall || ref.data[i] == kObstacle);
+        if (!both) est.data[i] = ref.data[i] = kNoReading;
+      }
+      f.ransac_seg_index_pct = segmentationIndex(est, ref).percent();
     } catch (const DataError&) {
     }
   }

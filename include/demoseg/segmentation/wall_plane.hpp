@@ -18,9 +18,11 @@ struct WallPlaneParams {
   double refine_k_sigma = 3.0;      ///< final inlier band, in sensor sigma at each point's depth
   double refine_floor_m = 0.003;    ///< ... but never tighter than the wall's own unevenness
   int iterations = 400;             ///< per candidate; 3-point samples, >99.9 % success at 30 % inliers
-  int max_candidates = 4;
-  double min_support_fraction = 0.08;  ///< of the voxel samples
-  std::size_t min_support_points = 200;
+  int max_candidates = 5;
+  /// Support in voxel samples. Kept low on purpose: the voxel budget spreads over the whole room, so the
+  /// target wall may hold only a few hundred samples; image coverage (below) is what decides.
+  double min_support_fraction = 0.02;
+  std::size_t min_support_points = 150;
   double max_facing_angle_deg = 70.0;  ///< beyond this a plane is seen edge-on (a floor, a side wall)
   double central_window = 0.5;         ///< the central part of the image: this fraction of width and height
   double min_central_coverage = 0.2;   ///< of the central valid pixels, for the chosen wall

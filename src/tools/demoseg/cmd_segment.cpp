@@ -25,6 +25,7 @@ namespace {
 struct SegmentOptions {
   std::string dataset, cloud, json, labels_out, variant = "odom-refined";
   int frames = 0;
+  std::size_t first = 0;
   std::uint64_t seed = 42;
 };
 
@@ -50,19 +51,23 @@ int runDataset(const SegmentOptions& o) {
   }
   std::ofstream json;
   if (!o.json.empty()) json = openOutput(o.json);
-  const std::size_t n = o.frames > 0 ? std::min<std::size_t>(ds.size(), static_cast<std::size_t>(o.frames)) : ds.size();
+  if (o.first >= ds.size()) {
+    throw ParameterError("--first " + std::to_string(o.first) + ": the dataset has " + std::to_string(ds.size()) + " frames");
+  }
+  const std::size_t avail = ds.size() - o.first;
+  const std::size_t n = o.frames > 0 ? std::min<std::size_t>(avail, static_cast<std::size_t>(o.frames)) : avail;
   if (json) json << "{\"variant\":\"" << o.variant << "\",\"dataset\":" << nlohmann::json(o.dataset).dump() << ",\"frames\":[\n";
   ProgressBar bar("segment " + o.variant, n);
   std::size_t lost = 0, feedback = 0;
   double total_ms = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    const auto frame = ds.frame<pcl::PointXYZ>(k);
+    const auto frame = ds.frame<pcl::PointXYZ>(o.first + k);
     FrameResult r = prop.process(*frame.cloud, ds.camera(), frame.odometry, frame.timestamp);
     lost += r.status == FrameStatus::Lost;
     feedback += r.status == FrameStatus::Feedback;
     total_ms += r.time_ms;
     if (json) json << (k ? ",\n" : "") << frameToJson(r);
-    if (!o.labels_out.empty()) io::writePngGray8((fs::path(o.labels_out) / (io::frameName(k) + ".png")).string(), r.labels);
+    if (!o.labels_out.empty()) io::writePngGray8((fs::path(o.labels_out) / (io::frameName(o.first + k) + ".png")).string(), r.labels);
     bar.update(k + 1, std::string(toString(r.status)));
   }
   bar.done();
@@ -112,6 +117,7 @@ void addSegment(CLI::App& app, Runner& run) {
   cmd->add_option("--labels-out", o->labels_out, "write one labels PNG per frame (1 wall, 2 obstacle, 3 other, 0 none)");
   cmd->add_option("--frames", o->frames, "process only the first N frames")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", o->seed, "seed of every randomized stage");
+  cmd->add_option("--first", o->first, "start at this frame (it becomes the first frame)");
   cmd->callback([&run, o] {
     run = [o] {
       if (o->dataset.empty() && o->cloud.empty()) throw ParameterError("give a DATASET folder or --cloud FILE");
