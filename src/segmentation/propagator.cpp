@@ -97,17 +97,19 @@ FrameResult Propagator::process(const pcl::PointCloud<PointT>& cloud, const Came
 
 namespace {
 
-// Points on the plane (wall inliers), subsampled, to grow the wall region as new parts come into view.
-std::vector<Eigen::Vector3d> wallInliers(const ScanView& view, const LabelImage& labels, const Plane& plane,
-                                         const ClassifyParams& cp, const DepthNoiseModel& noise, const Pose& T) {
+// Points on the plane, subsampled, to grow the wall region as new parts of the wall come into view while
+// the robot moves. Only on-plane points: behind the plane lies the floor beyond the wall as well.
+std::vector<Eigen::Vector3d> wallSurface(const ScanView& view, const Plane& plane, const ClassifyParams& cp,
+                                         const DepthNoiseModel& noise, const Pose& T) {
   std::vector<Eigen::Vector3d> out;
   const int step = 8;
   for (int v = 0; v < view.height(); v += step)
     for (int u = 0; u < view.width(); u += step) {
-      const std::size_t i = static_cast<std::size_t>(v) * view.width() + u;
-      if (labels.data[i] != kWall) continue;
-      const Eigen::Vector3d x = view.points[i].cast<double>();
-      if (std::abs(plane.signedDistance(x)) < obstacleMargin(x.z(), cp, noise)) out.push_back(T * x);
+      const Eigen::Vector3f& p = view.points[static_cast<std::size_t>(v) * view.width() + u];
+      if (!ScanView::valid(p)) continue;
+      const Eigen::Vector3d x = p.cast<double>();
+      const double h = plane.signedDistance(x);
+      if (std::abs(h) < obstacleMargin(x.z(), cp, noise)) out.push_back(T * x);
     }
   return out;
 }
@@ -193,10 +195,11 @@ FrameResult Propagator::process(ScanView view) {
         r.message = "the reference frame " + std::to_string(s.ref_index) + " no longer overlaps: " +
                     std::to_string(static_cast<int>(100 * ref_res.overlap_fraction)) + " % of the samples see it (need " +
                     std::to_string(static_cast<int>(100 * p.min_overlap_fraction)) + " %)";
-      } else if (ref_res.inlier_fraction < p.min_inlier_fraction) {
+      } else if (ref_res.inlier_fraction < p.min_inlier_fraction || ref_res.inliers < p.min_inliers) {
         lost = true;
-        r.message = "registration fitness too low: " + std::to_string(static_cast<int>(100 * ref_res.inlier_fraction)) +
-                    " % inliers (need " + std::to_string(static_cast<int>(100 * p.min_inlier_fraction)) + " %)";
+        r.message = "registration fitness too low: " + std::to_string(ref_res.inliers) + " inliers, " +
+                    std::to_string(static_cast<int>(100 * ref_res.inlier_fraction)) + " % (need " +
+                    std::to_string(p.min_inliers) + " and " + std::to_string(static_cast<int>(100 * p.min_inlier_fraction)) + " %)";
       } else if (corr_m > p.max_correction_m || corr_deg > p.max_correction_deg) {
         lost = true;
         r.message = "registration diverged: it moved the initial guess by " + std::to_string(corr_m) + " m, " +
@@ -210,7 +213,11 @@ FrameResult Propagator::process(ScanView view) {
   r.pose = s.ref_pose * T;
   const Pose T_k_ref = T.inverse();
   r.plane = s.ref_plane.transformed(T_k_ref);
-  const WallRegion region = s.ref_region.transformed(T_k_ref);
+  WallRegion region = s.ref_region.transformed(T_k_ref);
+  // Grow the region with this frame's on-plane points before classifying, so the wall coming into view at
+  // the image border is already wall in this frame (not only from the next one on).
+  const std::vector<Eigen::Vector3d> on_plane = wallSurface(view, r.plane, p.classify, p.registration.noise, Pose::Identity());
+  if (!lost) region.grow(on_plane);
   classifyAndFit(view, r.plane, region, p, r);
 
   // Match this frame's cylinders to the world model's (obstacles never move).
@@ -249,17 +256,17 @@ FrameResult Propagator::process(ScanView view) {
   if (lost) {
     r.status = FrameStatus::Lost;
   } else {
-    auto grown = wallInliers(view, r.labels, r.plane, p.classify, p.registration.noise,
-                             p.strategy == Strategy::Naive ? Pose::Identity() : T);
     if (p.strategy == Strategy::Naive) {
       s.ref_plane = r.plane;
       s.ref_region = region;
-      s.ref_region.grow(grown);
       s.ref_pose = r.pose;
       s.ref_index = k;
       s.ref = std::move(view);
     } else {
-      s.ref_region.grow(grown);
+      std::vector<Eigen::Vector3d> in_ref;
+      in_ref.reserve(on_plane.size());
+      for (const auto& x : on_plane) in_ref.push_back(T * x);
+      s.ref_region.grow(in_ref);
     }
   }
   r.time_ms = msSince(t0) + r.stages_ms["prepare"];

@@ -17,8 +17,10 @@ struct ClassifyParams {
   double max_wall_depth_m = 0.3;       ///< deeper than this behind the plane is the room, not the wall
   /// Obstacles must lie inside the wall region shrunk by this much: the floor meets the wall at its edge.
   double obstacle_region_margin_m = -0.01;
-  /// Wall points may lie this far outside the region: the wall's own top and side faces project on its edge.
-  double wall_region_margin_m = 0.03;
+  /// Wall points (at or behind the plane) may lie this far outside the region: the wall's top and side faces
+  /// project onto its edge, and an excavated wall seen anew at the image border is behind the plane, so it
+  /// cannot grow the region. Beyond this margin a point behind the plane is the room, not the wall.
+  double wall_region_margin_m = 0.5;
   bool remove_isolated = true;         ///< an obstacle pixel with no obstacle neighbour is sensor noise
 };
 

@@ -34,7 +34,10 @@ struct PropagatorParams {
   FeedbackParams feedback_params;
   // A registration is declared lost (the frame keeps the last good reference) when:
   double min_overlap_fraction = 0.25;  ///< of the source samples, projecting onto valid reference pixels
-  double min_inlier_fraction = 0.45;   ///< of the projectable samples, consistent with the reference surface
+  /// Of the samples that found a reference surface, those consistent with it. Demolition changes much of
+  /// the wall against the reference, so this is low on purpose; what must stay is enough unchanged surface.
+  double min_inlier_fraction = 0.2;
+  std::size_t min_inliers = 300;
   double max_correction_m = 0.2;       ///< refinement moved the initial guess farther than this: divergence
   double max_correction_deg = 10.0;
   std::size_t min_valid_points = 2000; ///< a frame with fewer readings cannot be registered
