@@ -26,6 +26,8 @@ DepthBuffer::DepthBuffer(const Scan& scan) {
   } else {
     zbuffer(scan);
   }
+  for (float d : depth_)
+    if (d > 0.0f && (min_depth_ == 0.0f || d < min_depth_)) min_depth_ = d;
 }
 
 // Recovers fx, cx (and fy, cy) from u = fx * x/z + cx by least squares over the finite points; accepts the

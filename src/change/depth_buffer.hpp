@@ -35,6 +35,14 @@ class DepthBuffer {
   /// Index into the scan's points of the surface seen at `pixel` (-1: none).
   std::int32_t pointAt(int pixel) const { return index_[static_cast<std::size_t>(pixel)]; }
   bool organized() const { return organized_; }
+  float fx() const { return fx_; }
+  float fy() const { return fy_; }
+  float cx() const { return cx_; }
+  float cy() const { return cy_; }
+  /// Sub-pixel column of a sensor-frame point with q.z() > 0.
+  float column(const Eigen::Vector3f& q) const { return fx_ * q.x() / q.z() + cx_; }
+  /// Smallest depth of any reading (0 if none): bounds how far a projector ray must be followed.
+  float minDepth() const { return min_depth_; }
   int width() const { return width_; }
   int height() const { return height_; }
 
@@ -45,6 +53,7 @@ class DepthBuffer {
   int width_ = 0, height_ = 0;
   float fx_ = 0, fy_ = 0, cx_ = 0, cy_ = 0;
   bool organized_ = false;
+  float min_depth_ = 0;
   std::vector<float> depth_;          // along the optical axis, 0 = none
   std::vector<std::int32_t> index_;
 };

@@ -45,6 +45,7 @@ void DiffParams::validate(const std::string& where) const {
   if (!(std::isfinite(noise_coeff_per_m) && noise_coeff_per_m >= 0)) fail("noise_coeff_per_m", noise_coeff_per_m, "must be >= 0");
   if (!(std::isfinite(noise_sigmas) && noise_sigmas > 0)) fail("noise_sigmas", noise_sigmas, "must be > 0");
   if (!(std::isfinite(max_depth_m) && max_depth_m > 0)) fail("max_depth_m", max_depth_m, "must be > 0 m");
+  if (!std::isfinite(projector_baseline_m)) fail("projector_baseline_m", projector_baseline_m, "must be finite (0 disables)");
   if (!(std::isfinite(cell_25d_m) && cell_25d_m > 0)) fail("cell_25d_m", cell_25d_m, "the 2.5D cell must be > 0 m");
   if (alpha_m2 && !(std::isfinite(*alpha_m2) && *alpha_m2 > 0))
     fail("alpha_m2", *alpha_m2, "alpha is a squared radius and must be > 0 m^2 (leave it empty for automatic)");
@@ -115,13 +116,18 @@ std::size_t countFinite(const Scan& s) {
 struct VoxelStat {
   std::uint32_t removed = 0;   // before points seen through
   std::uint32_t kept = 0;      // before points confirmed by the after surface
+  std::uint32_t judged = 0;    // before points with any verdict (kept, seen through, shadow inference)
+  float evidence = 0.0f;       // sum of the judged points' removal weights
   bool after_occupied = false;
   bool core = false;           // occupied before, free after: the octree XOR (before side) after the vote
-  int region = -1;
+  bool grow = false;           // mostly removed by the evidence, free after: may extend a region
+  int region = -1;             // core or grown member of this region
 };
 
 struct CellStat {
-  std::uint32_t observed = 0, removed = 0;
+  std::uint32_t observed = 0, removed = 0;  // judged points; points of a region
+  std::uint32_t rays = 0;                   // before pixels whose ray meets the plane in the cell
+  double removed_w = 0.0;                   // their removal evidence
   int region = -1;
   Eigen::Vector3d removed_sum = Eigen::Vector3d::Zero();
 };
@@ -287,36 +293,101 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     return Visibility::Kept;
   };
 
-  // 1. Every before point against the after frame's depth image.
+  // 1. Every before point against the after frame's depth image. After pixels are tagged with what the
+  // before points projecting there found (bit 1 kept, bit 2 seen through) for the shadow inference below.
   t = Clock::now();
+  constexpr std::uint8_t kTagKept = 1, kTagSeen = 2;
+  const int wA = bufA.width(), hA = bufA.height();
   std::vector<Visibility> status(B.size(), Visibility::Unobserved);
+  std::vector<std::uint8_t> tagA(static_cast<std::size_t>(wA) * hA, 0);
+  std::vector<std::pair<std::uint32_t, int>> no_reading;  // before point, after pixel without a reading
   for (std::size_t i = 0; i < B.size(); ++i) {
     if (!finite(B[i])) continue;
     int px;
     status[i] = classify(Ta_inv * B[i], bufA, px);
     R.seen_through += status[i] == Visibility::SeenThrough;
     R.unobserved += status[i] == Visibility::Unobserved || status[i] == Visibility::Hidden;
+    if (status[i] == Visibility::Kept) tagA[static_cast<std::size_t>(px)] |= kTagKept;
+    else if (status[i] == Visibility::SeenThrough) tagA[static_cast<std::size_t>(px)] |= kTagSeen;
+    else if (status[i] == Visibility::Unobserved && px >= 0) no_reading.emplace_back(static_cast<std::uint32_t>(i), px);
   }
   R.stages_ms["classify"] = msSince(t);
 
-  // 2. Candidate leaves (holding a seen-through point), their vote and the octree comparison with after.
+  // 1b. Removal evidence per before point: 1 seen through, 0 kept. A point whose after pixel has no reading
+  // although the projector ray from the point (had it stayed) is clear in the after frame would have been
+  // lit and read with probability 0.99 (random dropouts): its surface is gone, and the background behind it
+  // is in the hole rim's projector shadow. The projector sits on the camera's x axis, so that ray stays on
+  // the point's image row, crossing column u at disparity d(q) + |u - u_q| (px); it is blocked where an
+  // after reading lies in front of it. Rim pixels: an intact pixel next to a hole loses its reading to the
+  // depth edge as often as the hole's first pixel does (70 % each in the Kinect model), so a pixel next to
+  // an intact reading counts 0 (next to intact only) or 0.5 (next to both), which makes the two cases'
+  // expected errors cancel.
+  t = Clock::now();
+  std::vector<float> weight(B.size(), 0.0f);
+  std::vector<char> judged(B.size(), 0);
+  // Background seen beside or through the wall (more than max_depth_m behind its plane) is not the wall and
+  // cannot be demolished: its far, noisy readings (sigma 8 mm at 2.4 m) otherwise make 1 cm^2 regions.
+  std::vector<char> background(B.size(), 0);
+  for (std::size_t i = 0; i < B.size(); ++i) {
+    if (!finite(B[i])) continue;
+    background[i] = wall.signedDistance(B[i].cast<double>()) < -P.max_depth_m;
+    if (background[i]) continue;
+    judged[i] = status[i] == Visibility::Kept || status[i] == Visibility::SeenThrough;
+    if (status[i] == Visibility::SeenThrough) weight[i] = 1.0f;
+  }
+  if (P.projector_baseline_m != 0.0 && R.seen_through > 0 && bufA.minDepth() > 0.0f) {
+    const float fb = bufA.fx() * static_cast<float>(std::abs(P.projector_baseline_m));
+    const int dir = P.projector_baseline_m > 0 ? 1 : -1;
+    const float d_max = fb / bufA.minDepth();
+    auto projectorClear = [&](const Eigen::Vector3f& q, int px) {
+      const float uq = bufA.column(q), dq = fb / q.z();
+      const int row = (px / wA) * wA;
+      for (int u = px % wA + dir; u >= 0 && u < wA; u += dir) {
+        const float d_ray = dq + static_cast<float>(dir) * (static_cast<float>(u) - uq);
+        if (d_ray > d_max) break;  // nearer than any reading: nothing can block it any more
+        if (d_ray <= 0.0f) continue;
+        const float z = bufA.depth(row + u), z_ray = fb / d_ray;
+        if (z > 0.0f && z < z_ray - tolerance(z_ray)) return false;
+      }
+      return true;
+    };
+    for (const auto& [i, px] : no_reading) {
+      if (background[i] || !projectorClear(Ta_inv * B[i], px)) continue;
+      const int u = px % wA, v = px / wA;
+      std::uint8_t nbr = 0;
+      if (u > 0) nbr |= tagA[static_cast<std::size_t>(px - 1)];
+      if (u + 1 < wA) nbr |= tagA[static_cast<std::size_t>(px + 1)];
+      if (v > 0) nbr |= tagA[static_cast<std::size_t>(px - wA)];
+      if (v + 1 < hA) nbr |= tagA[static_cast<std::size_t>(px + wA)];
+      judged[i] = 1;
+      weight[i] = !(nbr & kTagKept) ? 1.0f : (nbr & kTagSeen) ? 0.5f : 0.0f;
+      R.shadow_inferred += weight[i];
+    }
+  }
+  R.stages_ms["shadow"] = msSince(t);
+
+  // 2. Candidate leaves (holding removal evidence), their vote and the octree comparison with after.
   t = Clock::now();
   const Grid grid(P.voxel_m);
   FlatIndex vox(std::max<std::size_t>(1024, R.seen_through / 8));
   std::vector<VoxelStat> vs;
   std::vector<std::uint32_t> voxel_of(B.size(), FlatIndex::kNone);
   for (std::size_t i = 0; i < B.size(); ++i) {
-    if (status[i] != Visibility::SeenThrough) continue;
+    if (weight[i] <= 0.0f) continue;
     const std::uint32_t v = vox.insert(grid.key(B[i]));
     if (v == vs.size()) vs.emplace_back();
-    ++vs[v].removed;
+    vs[v].removed += status[i] == Visibility::SeenThrough;
+    vs[v].evidence += weight[i];
+    ++vs[v].judged;
     voxel_of[i] = v;
   }
   if (!vs.empty()) {
     for (std::size_t i = 0; i < B.size(); ++i)
-      if (status[i] == Visibility::Kept) {
+      if (judged[i] && weight[i] <= 0.0f) {
         const std::uint32_t v = vox.find(grid.key(B[i]));
-        if (v != FlatIndex::kNone) ++vs[v].kept;
+        if (v == FlatIndex::kNone) continue;
+        vs[v].kept += status[i] == Visibility::Kept;
+        ++vs[v].judged;
       }
     for (const auto& p : A)
       if (finite(p)) {
@@ -326,11 +397,16 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   }
   // A leaf is demolished when most of its observed before surface is seen through and no after point
   // occupies it: occupied before, not after (Sect. 4.6), confirmed as free space rather than unobserved.
-  for (auto& s : vs) s.core = s.removed >= s.kept && !s.after_occupied;
+  // Leaves whose evidence is mostly the shadow inference may only extend such a region.
+  for (auto& s : vs) {
+    s.core = s.removed > 0 && s.removed >= s.kept && !s.after_occupied;
+    s.grow = !s.after_occupied && 2.0f * s.evidence >= static_cast<float>(s.judged);
+  }
   R.stages_ms["voxels"] = msSince(t);
 
-  // 3. Regions: 26-connected clusters of demolished leaves, small ones dropped as noise; then the rim leaves
-  // (partly removed, so still occupied after) join the region they touch, so that the area reaches the rim.
+  // 3. Regions: 26-connected clusters of demolished leaves, small ones dropped as noise; they then grow
+  // through leaves of inferred removal (the shadow band of a hole), and finally the rim leaves (partly
+  // removed, so still occupied after) join the region they touch, so that the area reaches the rim.
   t = Clock::now();
   const auto& nb = neighbours26();
   std::vector<std::vector<std::uint32_t>> region_core;
@@ -359,30 +435,43 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
       for (auto m : members) vs[m].region = id;
       region_core.push_back(members);
     }
-  }
-  R.regions.resize(region_core.size());
-  for (std::size_t r = 0; r < region_core.size(); ++r) R.regions[r].removed_voxels = region_core[r].size();
-  std::vector<int> rim_region(vs.size(), -1);
-  for (std::uint32_t s = 0; s < vs.size(); ++s) {
-    if (vs[s].core) continue;
-    for (const auto& d : nb) {
-      const std::uint32_t n = vox.find(offsetKey(vox.key(s), d));
-      if (n != FlatIndex::kNone && vs[n].core && vs[n].region >= 0 &&
-          (rim_region[s] < 0 || vs[n].region < rim_region[s]))
-        rim_region[s] = vs[n].region;
+    // Growth, breadth-first from every region at once in region order (deterministic).
+    std::vector<std::uint32_t> frontier;
+    for (const auto& rc : region_core) frontier.insert(frontier.end(), rc.begin(), rc.end());
+    for (std::size_t f = 0; f < frontier.size(); ++f) {
+      const std::uint32_t c = frontier[f];
+      for (const auto& d : nb) {
+        const std::uint32_t n = vox.find(offsetKey(vox.key(c), d));
+        if (n == FlatIndex::kNone || vs[n].region >= 0 || !vs[n].grow) continue;
+        vs[n].region = vs[c].region;
+        frontier.push_back(n);
+      }
     }
   }
-  auto regionOfVoxel = [&](std::uint32_t v) { return vs[v].core ? vs[v].region : rim_region[v]; };
-  for (std::uint32_t s = 0; s < vs.size(); ++s)
-    if (!vs[s].core && rim_region[s] >= 0) ++R.regions[static_cast<std::size_t>(rim_region[s])].removed_voxels;
+  R.regions.resize(region_core.size());
+  std::vector<int> rim_region(vs.size(), -1);
+  for (std::uint32_t s = 0; s < vs.size(); ++s) {
+    if (vs[s].region >= 0) {
+      ++R.regions[static_cast<std::size_t>(vs[s].region)].removed_voxels;
+      continue;
+    }
+    for (const auto& d : nb) {
+      const std::uint32_t n = vox.find(offsetKey(vox.key(s), d));
+      if (n != FlatIndex::kNone && vs[n].region >= 0 && (rim_region[s] < 0 || vs[n].region < rim_region[s]))
+        rim_region[s] = vs[n].region;
+    }
+    if (rim_region[s] >= 0) ++R.regions[static_cast<std::size_t>(rim_region[s])].removed_voxels;
+  }
+  auto regionOfVoxel = [&](std::uint32_t v) { return vs[v].region >= 0 ? vs[v].region : rim_region[v]; };
   std::vector<int> point_region(B.size(), -1);
   for (std::size_t i = 0; i < B.size(); ++i)
     if (voxel_of[i] != FlatIndex::kNone) point_region[i] = regionOfVoxel(voxel_of[i]);
   R.stages_ms["regions"] = msSince(t);
 
-  // 4. Area on the wall plane: per leaf-sized plane cell, the fraction of its observed before surface that is
-  // demolished (counts of pixels, which sample the surface uniformly at this scale). Fractions make the rim
-  // cells count for what they are, where a whole-leaf count would lose about half a leaf along every edge.
+  // 4. Area on the wall plane: per leaf-sized plane cell, the fraction of its judged before surface that is
+  // demolished (evidence-weighted counts of pixels, which sample the surface uniformly at this scale).
+  // Fractions make the rim cells count for what they are, where a whole-leaf count would lose about half a
+  // leaf along every edge.
   t = Clock::now();
   const PlaneGrid pgrid(wall, P.voxel_m);
   FlatIndex cells(1024);
@@ -392,23 +481,93 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     const std::uint32_t c = cells.insert(pgrid.key(B[i]));
     if (c == cs.size()) cs.emplace_back();
     ++cs[c].removed;
-    cs[c].removed_sum += B[i].cast<double>();
+    cs[c].removed_w += weight[i];
+    cs[c].removed_sum += static_cast<double>(weight[i]) * B[i].cast<double>();
     if (cs[c].region < 0) cs[c].region = point_region[i];
   }
   if (!cs.empty())
     for (std::size_t i = 0; i < B.size(); ++i)
-      if (status[i] == Visibility::Kept || status[i] == Visibility::SeenThrough) {
+      if (judged[i]) {
         const std::uint32_t c = cells.find(pgrid.key(B[i]));
         if (c != FlatIndex::kNone) ++cs[c].observed;
       }
+  // Before pixels without a reading next to demolished ones: the before frame's own depth edges (the rim
+  // of an older hole, the wall's end) drop 70 % of the pixels on both sides. Such a pixel counts 1 if every
+  // read 4-neighbour is demolished, 0.5 if some are (the same cancellation as for the after frame's rim),
+  // at the cell where its ray meets the wall plane. Organized scans only (image adjacency).
+  if (bufB.organized() && !cs.empty()) {
+    const int wB = bufB.width(), hB = bufB.height();
+    const Eigen::Isometry3d T_b = before.T_common_sensor;
+    const Eigen::Vector4d plane_s = wall.transformed(T_b.inverse()).coeffs;  // in before's sensor frame
+    auto removedAt = [&](int px) {
+      const auto j = static_cast<std::size_t>(px);
+      return point_region[j] >= 0 && weight[j] >= 0.5f;
+    };
+    // The plane cell where the ray of before pixel (u, v) meets the wall plane (kNone if none).
+    auto rayCell = [&](int u, int v, Eigen::Vector3f& p) {
+      const Eigen::Vector3d d((u - bufB.cx()) / bufB.fx(), (v - bufB.cy()) / bufB.fy(), 1.0);
+      const double den = plane_s.head<3>().dot(d);
+      if (std::abs(den) < 1e-9) return FlatIndex::kNone;
+      const double z = -plane_s[3] / den;
+      if (!(z > 0)) return FlatIndex::kNone;
+      p = (T_b * (z * d)).cast<float>();
+      return cells.find(pgrid.key(p));
+    };
+    std::vector<char> seen(static_cast<std::size_t>(wB) * hB, 0);
+    const int du[4] = {-1, 1, 0, 0}, dv[4] = {0, 0, -1, 1};
+    for (std::size_t i = 0; i < B.size(); ++i) {
+      if (!removedAt(static_cast<int>(i))) continue;
+      const int u0 = static_cast<int>(i) % wB, v0 = static_cast<int>(i) / wB;
+      for (int k = 0; k < 4; ++k) {
+        const int u = u0 + du[k], v = v0 + dv[k];
+        if (u < 0 || v < 0 || u >= wB || v >= hB) continue;
+        const int px = v * wB + u;
+        if (seen[static_cast<std::size_t>(px)] || finite(B[static_cast<std::size_t>(px)])) continue;
+        seen[static_cast<std::size_t>(px)] = 1;
+        int read = 0, removed = 0;
+        for (int m = 0; m < 4; ++m) {
+          const int uu = u + du[m], vv = v + dv[m];
+          if (uu < 0 || vv < 0 || uu >= wB || vv >= hB) continue;
+          const auto j = static_cast<std::size_t>(vv * wB + uu);
+          if (!finite(B[j]) || background[j]) continue;
+          ++read;
+          removed += removedAt(static_cast<int>(j));
+        }
+        const float w = removed == read ? 1.0f : 0.5f;
+        Eigen::Vector3f p;
+        const std::uint32_t c = rayCell(u, v, p);
+        if (c == FlatIndex::kNone) continue;
+        cs[c].removed_w += w;
+        cs[c].removed_sum += static_cast<double>(w) * p.cast<double>();
+        ++cs[c].observed;
+      }
+    }
+    // Every before pixel whose ray meets the plane in a cell, read or not: the cell's full count.
+    int u_lo = wB, u_hi = -1, v_lo = hB, v_hi = -1;
+    for (std::size_t i = 0; i < B.size(); ++i)
+      if (point_region[i] >= 0) {
+        const int u = static_cast<int>(i) % wB, v = static_cast<int>(i) / wB;
+        u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u), v_lo = std::min(v_lo, v), v_hi = std::max(v_hi, v);
+      }
+    const int margin_px = 2 + static_cast<int>(std::ceil(2.0 * P.voxel_m * bufB.fx() / std::max(0.1f, bufB.minDepth())));
+    for (int v = std::max(0, v_lo - margin_px); v <= std::min(hB - 1, v_hi + margin_px); ++v)
+      for (int u = std::max(0, u_lo - margin_px); u <= std::min(wB - 1, u_hi + margin_px); ++u) {
+        Eigen::Vector3f p;
+        const std::uint32_t c = rayCell(u, v, p);
+        if (c != FlatIndex::kNone) ++cs[c].rays;
+      }
+  }
   const double cell_area = P.voxel_m * P.voxel_m;
+  // A cell on the rim of an older hole (or of the wall) holds wall pixels only on its intact part: its
+  // denominator is every before ray that meets the plane in it, so that such a cell counts partly.
   std::vector<Eigen::Vector3d> centroid_sum(R.regions.size(), Eigen::Vector3d::Zero());
   for (std::uint32_t c = 0; c < cs.size(); ++c) {
-    const double f = static_cast<double>(cs[c].removed) / std::max<std::uint32_t>(1, cs[c].observed);
+    const double f =
+        std::min(1.0, cs[c].removed_w / std::max({1u, cs[c].observed, cs[c].rays}));
     const double a = cell_area * f;
     auto& reg = R.regions[static_cast<std::size_t>(cs[c].region)];
     reg.area_m2 += a;
-    centroid_sum[static_cast<std::size_t>(cs[c].region)] += a * cs[c].removed_sum / cs[c].removed;
+    centroid_sum[static_cast<std::size_t>(cs[c].region)] += a * cs[c].removed_sum / cs[c].removed_w;
     R.cells.push_back({pgrid.center(cells.key(c)), f, cs[c].region});
   }
   for (std::size_t r = 0; r < R.regions.size(); ++r) {
@@ -452,7 +611,7 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   // noise extreme it would stretch the hull.
   constexpr std::uint32_t kMinHullCellPoints = 3;
   for (std::size_t i = 0; i < B.size(); ++i)
-    if (point_region[i] >= 0 && cs[cells.find(pgrid.key(B[i]))].removed >= kMinHullCellPoints)
+    if (point_region[i] >= 0 && weight[i] >= 0.5f && cs[cells.find(pgrid.key(B[i]))].removed >= kMinHullCellPoints)
       front_pts[static_cast<std::size_t>(point_region[i])].push_back(B[i]);
   std::vector<int> new_vox_region(new_vox.size(), -1);
   for (std::size_t n = 0; n < new_idx.size(); ++n) {

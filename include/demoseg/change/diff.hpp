@@ -44,6 +44,13 @@ struct DiffParams {
   /// A new surface farther than this behind the wall plane is background seen through a hole, not the back of
   /// an excavation, and is left out of the volumes (the hole still counts as demolished area). > 0
   double max_depth_m = 0.3;
+  /// Offset of the structured-light projector from the depth camera along the camera's x axis (Kinect v1:
+  /// +7.5 cm). A removed surface reveals the background far behind it, whose projector rays are then partly
+  /// blocked by the hole's rim: a shadow band of f*b*(1/z_wall - 1/z_back) px (33 px of a 48 px brick at
+  /// 0.85 m) gets no reading. A before point whose after pixel has no reading although the projector would
+  /// have lit it (its projector ray is clear in the after frame) is therefore evidence of removal; such
+  /// points extend regions that seen-through points started (never start one). 0 disables the inference.
+  double projector_baseline_m = 0.075;
   double cell_25d_m = 0.005;      ///< raster cell of the 2.5D volume on the plane (5 mm: see docs/change.md). > 0
   HullMode hull = HullMode::Both;
   /// Alpha (squared radius, m^2) of the concave hull; empty = automatic per region (docs/change.md). > 0
@@ -95,6 +102,9 @@ struct DiffResult {
   std::size_t before_points = 0, after_points = 0;  ///< finite points
   std::size_t seen_through = 0;   ///< before points the after frame sees through (candidates, before filtering)
   std::size_t unobserved = 0;     ///< before points the after frame cannot judge (no reading, occluded, outside)
+  /// Of those, points with no after reading where the projector would have lit them (the weight of such
+  /// points that counted as removed, 0.5 for ambiguous rim pixels; see DiffParams::projector_baseline_m).
+  double shadow_inferred = 0.0;
   double time_ms = 0.0;
   std::map<std::string, double> stages_ms;
 };
