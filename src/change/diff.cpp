@@ -485,9 +485,12 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     cs[c].removed_sum += static_cast<double>(weight[i]) * B[i].cast<double>();
     if (cs[c].region < 0) cs[c].region = point_region[i];
   }
+  // Points far in front of the plane (the floor before the wall projects onto its bottom cells, tubes) are
+  // not wall surface and must not dilute a cell's fraction.
+  const double front_band_m = 2.0 * P.voxel_m;
   if (!cs.empty())
     for (std::size_t i = 0; i < B.size(); ++i)
-      if (judged[i]) {
+      if (judged[i] && wall.signedDistance(B[i].cast<double>()) <= front_band_m) {
         const std::uint32_t c = cells.find(pgrid.key(B[i]));
         if (c != FlatIndex::kNone) ++cs[c].observed;
       }
@@ -558,12 +561,13 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
       }
   }
   const double cell_area = P.voxel_m * P.voxel_m;
-  // A cell on the rim of an older hole (or of the wall) holds wall pixels only on its intact part: its
-  // denominator is every before ray that meets the plane in it, so that such a cell counts partly.
+  // A cell on the rim of an older hole (or of the wall) holds wall pixels only on its intact part: for an
+  // organized scan its denominator is every before ray that meets the plane in it, read or not, so that
+  // such a cell counts partly; an unorganized scan has only its judged points near the plane.
   std::vector<Eigen::Vector3d> centroid_sum(R.regions.size(), Eigen::Vector3d::Zero());
   for (std::uint32_t c = 0; c < cs.size(); ++c) {
     const double f =
-        std::min(1.0, cs[c].removed_w / std::max({1u, cs[c].observed, cs[c].rays}));
+        std::min(1.0, cs[c].removed_w / std::max(1u, bufB.organized() ? cs[c].rays : cs[c].observed));
     const double a = cell_area * f;
     auto& reg = R.regions[static_cast<std::size_t>(cs[c].region)];
     reg.area_m2 += a;
