@@ -476,9 +476,43 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   const PlaneGrid pgrid(wall, P.voxel_m);
   FlatIndex cells(1024);
   std::vector<CellStat> cs;
+  // Each before point is placed on the plane along its own before ray (a central projection), for an
+  // organized scan: then a cell's points and its count of rays (below) agree pixel for pixel, where an
+  // orthogonal projection of noisy points moves pixels across cell borders (-5 % at a 9 degree view) and
+  // sends the floor in front of the wall into the wall's bottom cells.
+  const Eigen::Isometry3d T_b = before.T_common_sensor;
+  const Eigen::Vector4d plane_s = wall.transformed(T_b.inverse()).coeffs;  // in before's sensor frame
+  auto rayPoint = [&](int u, int v, Eigen::Vector3f& p) {
+    const Eigen::Vector3d d((u - bufB.cx()) / bufB.fx(), (v - bufB.cy()) / bufB.fy(), 1.0);
+    const double den = plane_s.head<3>().dot(d);
+    if (std::abs(den) < 1e-9) return false;
+    const double z = -plane_s[3] / den;
+    if (!(z > 0)) return false;
+    p = (T_b * (z * d)).cast<float>();
+    return true;
+  };
+  const bool by_ray = bufB.organized();
+  const int wB = bufB.width(), hB = bufB.height();
+  // Only points on the plane to within the noise tolerance go along their ray: a surface behind it (a
+  // neighbour's side face seen through an older hole, a crater's floor) is projected orthogonally, which
+  // gives a side face no area instead of the older hole's.
+  auto areaKey = [&](std::size_t i) {
+    Eigen::Vector3f p;
+    const float h = static_cast<float>(std::abs(wall.signedDistance(B[i].cast<double>())));
+    if (by_ray && h <= tolerance((Tb_inv * B[i]).z()) &&
+        rayPoint(static_cast<int>(i) % wB, static_cast<int>(i) / wB, p))
+      return pgrid.key(p);
+    return pgrid.key(B[i]);
+  };
+  // The plane cell where the ray of before pixel (u, v) meets the wall plane (kNone if none).
+  auto rayCell = [&](int u, int v, Eigen::Vector3f& p) {
+    return rayPoint(u, v, p) ? cells.find(pgrid.key(p)) : FlatIndex::kNone;
+  };
+  std::vector<std::uint64_t> area_key(B.size(), 0);
   for (std::size_t i = 0; i < B.size(); ++i) {
     if (point_region[i] < 0) continue;
-    const std::uint32_t c = cells.insert(pgrid.key(B[i]));
+    area_key[i] = areaKey(i);
+    const std::uint32_t c = cells.insert(area_key[i]);
     if (c == cs.size()) cs.emplace_back();
     ++cs[c].removed;
     cs[c].removed_w += weight[i];
@@ -491,30 +525,17 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   if (!cs.empty())
     for (std::size_t i = 0; i < B.size(); ++i)
       if (judged[i] && wall.signedDistance(B[i].cast<double>()) <= front_band_m) {
-        const std::uint32_t c = cells.find(pgrid.key(B[i]));
+        const std::uint32_t c = cells.find(areaKey(i));
         if (c != FlatIndex::kNone) ++cs[c].observed;
       }
   // Before pixels without a reading next to demolished ones: the before frame's own depth edges (the rim
   // of an older hole, the wall's end) drop 70 % of the pixels on both sides. Such a pixel counts 1 if every
   // read 4-neighbour is demolished, 0.5 if some are (the same cancellation as for the after frame's rim),
   // at the cell where its ray meets the wall plane. Organized scans only (image adjacency).
-  if (bufB.organized() && !cs.empty()) {
-    const int wB = bufB.width(), hB = bufB.height();
-    const Eigen::Isometry3d T_b = before.T_common_sensor;
-    const Eigen::Vector4d plane_s = wall.transformed(T_b.inverse()).coeffs;  // in before's sensor frame
+  if (by_ray && !cs.empty()) {
     auto removedAt = [&](int px) {
       const auto j = static_cast<std::size_t>(px);
       return point_region[j] >= 0 && weight[j] >= 0.5f;
-    };
-    // The plane cell where the ray of before pixel (u, v) meets the wall plane (kNone if none).
-    auto rayCell = [&](int u, int v, Eigen::Vector3f& p) {
-      const Eigen::Vector3d d((u - bufB.cx()) / bufB.fx(), (v - bufB.cy()) / bufB.fy(), 1.0);
-      const double den = plane_s.head<3>().dot(d);
-      if (std::abs(den) < 1e-9) return FlatIndex::kNone;
-      const double z = -plane_s[3] / den;
-      if (!(z > 0)) return FlatIndex::kNone;
-      p = (T_b * (z * d)).cast<float>();
-      return cells.find(pgrid.key(p));
     };
     std::vector<char> seen(static_cast<std::size_t>(wB) * hB, 0);
     const int du[4] = {-1, 1, 0, 0}, dv[4] = {0, 0, -1, 1};
@@ -567,7 +588,7 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   std::vector<Eigen::Vector3d> centroid_sum(R.regions.size(), Eigen::Vector3d::Zero());
   for (std::uint32_t c = 0; c < cs.size(); ++c) {
     const double f =
-        std::min(1.0, cs[c].removed_w / std::max(1u, bufB.organized() ? cs[c].rays : cs[c].observed));
+        std::min(1.0, cs[c].removed_w / std::max(1u, by_ray ? cs[c].rays : cs[c].observed));
     const double a = cell_area * f;
     auto& reg = R.regions[static_cast<std::size_t>(cs[c].region)];
     reg.area_m2 += a;
@@ -615,7 +636,7 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   // noise extreme it would stretch the hull.
   constexpr std::uint32_t kMinHullCellPoints = 3;
   for (std::size_t i = 0; i < B.size(); ++i)
-    if (point_region[i] >= 0 && weight[i] >= 0.5f && cs[cells.find(pgrid.key(B[i]))].removed >= kMinHullCellPoints)
+    if (point_region[i] >= 0 && weight[i] >= 0.5f && cs[cells.find(area_key[i])].removed >= kMinHullCellPoints)
       front_pts[static_cast<std::size_t>(point_region[i])].push_back(B[i]);
   std::vector<int> new_vox_region(new_vox.size(), -1);
   for (std::size_t n = 0; n < new_idx.size(); ++n) {
