@@ -126,8 +126,9 @@ struct VoxelStat {
 
 struct CellStat {
   std::uint32_t observed = 0, removed = 0;  // judged points; points of a region
-  std::uint32_t rays = 0;                   // before pixels whose ray meets the plane in the cell
   double removed_w = 0.0;                   // their removal evidence
+  double removed_a = 0.0;                   // evidence-weighted pixel footprints on the plane (m^2)
+  double removed_a_off = 0.0;               // the same for points off the plane (orthogonally projected)
   int region = -1;
   Eigen::Vector3d removed_sum = Eigen::Vector3d::Zero();
 };
@@ -496,13 +497,23 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   // Only points on the plane to within the noise tolerance go along their ray: a surface behind it (a
   // neighbour's side face seen through an older hole, a crater's floor) is projected orthogonally, which
   // gives a side face no area instead of the older hole's.
+  auto on_plane = [&](std::size_t i) {
+    return std::abs(wall.signedDistance(B[i].cast<double>())) <= tolerance((Tb_inv * B[i]).z());
+  };
   auto areaKey = [&](std::size_t i) {
     Eigen::Vector3f p;
-    const float h = static_cast<float>(std::abs(wall.signedDistance(B[i].cast<double>())));
-    if (by_ray && h <= tolerance((Tb_inv * B[i]).z()) &&
-        rayPoint(static_cast<int>(i) % wB, static_cast<int>(i) / wB, p))
-      return pgrid.key(p);
+    if (by_ray && on_plane(i) && rayPoint(static_cast<int>(i) % wB, static_cast<int>(i) / wB, p)) return pgrid.key(p);
     return pgrid.key(B[i]);
+  };
+  // Area of the wall plane that before pixel (u, v) covers: z^2 / (fx fy |n.d|), d = (x/z, y/z, 1) its
+  // ray and z the depth where that ray meets the plane. Summing footprints integrates the area without the
+  // aliasing between the pixel lattice and the cell lattice (a cell holds 5 or 6 columns of pixels).
+  auto footprint = [&](int u, int v) {
+    const Eigen::Vector3d d((u - bufB.cx()) / bufB.fx(), (v - bufB.cy()) / bufB.fy(), 1.0);
+    const double den = plane_s.head<3>().dot(d);
+    if (std::abs(den) < 1e-9) return 0.0;
+    const double z = -plane_s[3] / den;
+    return z > 0 ? z * z / (static_cast<double>(bufB.fx()) * bufB.fy() * std::abs(den)) : 0.0;
   };
   // The plane cell where the ray of before pixel (u, v) meets the wall plane (kNone if none).
   auto rayCell = [&](int u, int v, Eigen::Vector3f& p) {
@@ -516,6 +527,10 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     if (c == cs.size()) cs.emplace_back();
     ++cs[c].removed;
     cs[c].removed_w += weight[i];
+    if (by_ray) {
+      const double a = weight[i] * footprint(static_cast<int>(i) % wB, static_cast<int>(i) / wB);
+      (on_plane(i) ? cs[c].removed_a : cs[c].removed_a_off) += a;
+    }
     cs[c].removed_sum += static_cast<double>(weight[i]) * B[i].cast<double>();
     if (cs[c].region < 0) cs[c].region = point_region[i];
   }
@@ -562,34 +577,24 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
         const std::uint32_t c = rayCell(u, v, p);
         if (c == FlatIndex::kNone) continue;
         cs[c].removed_w += w;
+        cs[c].removed_a += w * footprint(u, v);
         cs[c].removed_sum += static_cast<double>(w) * p.cast<double>();
         ++cs[c].observed;
       }
     }
-    // Every before pixel whose ray meets the plane in a cell, read or not: the cell's full count.
-    int u_lo = wB, u_hi = -1, v_lo = hB, v_hi = -1;
-    for (std::size_t i = 0; i < B.size(); ++i)
-      if (point_region[i] >= 0) {
-        const int u = static_cast<int>(i) % wB, v = static_cast<int>(i) / wB;
-        u_lo = std::min(u_lo, u), u_hi = std::max(u_hi, u), v_lo = std::min(v_lo, v), v_hi = std::max(v_hi, v);
-      }
-    const int margin_px = 2 + static_cast<int>(std::ceil(2.0 * P.voxel_m * bufB.fx() / std::max(0.1f, bufB.minDepth())));
-    for (int v = std::max(0, v_lo - margin_px); v <= std::min(hB - 1, v_hi + margin_px); ++v)
-      for (int u = std::max(0, u_lo - margin_px); u <= std::min(wB - 1, u_hi + margin_px); ++u) {
-        Eigen::Vector3f p;
-        const std::uint32_t c = rayCell(u, v, p);
-        if (c != FlatIndex::kNone) ++cs[c].rays;
-      }
   }
   const double cell_area = P.voxel_m * P.voxel_m;
-  // A cell on the rim of an older hole (or of the wall) holds wall pixels only on its intact part: for an
-  // organized scan its denominator is every before ray that meets the plane in it, read or not, so that
-  // such a cell counts partly; an unorganized scan has only its judged points near the plane.
+  // Organized scans: the cell's demolished footprints, so that a cell on the rim of an older hole (or of
+  // the wall), which holds wall pixels only on its intact part, counts partly. Unorganized scans have no
+  // footprints: the fraction of the cell's judged points near the plane.
   std::vector<Eigen::Vector3d> centroid_sum(R.regions.size(), Eigen::Vector3d::Zero());
   for (std::uint32_t c = 0; c < cs.size(); ++c) {
-    const double f =
-        std::min(1.0, cs[c].removed_w / std::max(1u, by_ray ? cs[c].rays : cs[c].observed));
-    const double a = cell_area * f;
+    // On-plane footprints are summed as they are: a cell's pixel count aliases between 5 and 6 columns and
+    // rows, so only the sum over cells is exact. Off-plane footprints (orthogonally projected, they can
+    // pile up) only fill what the cell has left.
+    const double a = by_ray ? cs[c].removed_a + std::min(cs[c].removed_a_off, std::max(0.0, cell_area - cs[c].removed_a))
+                            : cell_area * std::min(1.0, cs[c].removed_w / std::max(1u, cs[c].observed));
+    const double f = std::min(1.0, a / cell_area);
     auto& reg = R.regions[static_cast<std::size_t>(cs[c].region)];
     reg.area_m2 += a;
     centroid_sum[static_cast<std::size_t>(cs[c].region)] += a * cs[c].removed_sum / cs[c].removed_w;
