@@ -46,6 +46,7 @@ void DiffParams::validate(const std::string& where) const {
   if (!(std::isfinite(noise_sigmas) && noise_sigmas > 0)) fail("noise_sigmas", noise_sigmas, "must be > 0");
   if (!(std::isfinite(max_depth_m) && max_depth_m > 0)) fail("max_depth_m", max_depth_m, "must be > 0 m");
   if (!std::isfinite(projector_baseline_m)) fail("projector_baseline_m", projector_baseline_m, "must be finite (0 disables)");
+  if (!(std::isfinite(max_fill_gap_m) && max_fill_gap_m >= 0)) fail("max_fill_gap_m", max_fill_gap_m, "must be >= 0 m");
   if (!(std::isfinite(cell_25d_m) && cell_25d_m > 0)) fail("cell_25d_m", cell_25d_m, "the 2.5D cell must be > 0 m");
   if (alpha_m2 && !(std::isfinite(*alpha_m2) && *alpha_m2 > 0))
     fail("alpha_m2", *alpha_m2, "alpha is a squared radius and must be > 0 m^2 (leave it empty for automatic)");
@@ -660,46 +661,186 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   R.changed_voxels = core_voxels + new_voxels;
   R.stages_ms["xor"] = msSince(t);
 
-  // 6. 2.5D volume: both surfaces rasterized on the plane over the region's footprint; per cell the mean
-  // height along the normal before minus after, times the cell area.
+  // 6. 2.5D volume: both surfaces rasterized on the plane; per cell the mean height along the normal before
+  // minus after, times the cell area, over the region's footprint grown into its sub-threshold margin.
+  // An excavation thins out toward its rim (a dig's profile d (1 - (r/R)^2)^2 is shallower than the 6 mm
+  // see-through tolerance over its outer 30 % of radius, 12-25 % of its volume), so the footprint of the
+  // demolished leaves misses that volume. Rings of cells around the footprint join while their mean height
+  // difference is significantly positive (> 3 standard errors of the ring's cell differences): unchanged
+  // wall has a zero mean and stops the growth within a ring or two. Growth is bounded by half the region's
+  // equivalent radius (the margin of a round dig is 0.41 times its detected radius).
   t = Clock::now();
+  // Interpolated surface points of the occluded cells, which complete the hulls' two sheets. (The grown
+  // margin's measured points do not: they widen merged regions' hulls across intact wall, +65 % concave.)
+  std::vector<std::vector<Eigen::Vector3f>> margin_front(R.regions.size()), margin_back(R.regions.size());
   if (!R.regions.empty()) {
     const PlaneGrid g25(wall, P.cell_25d_m);
     FlatIndex c25(1024);
     std::vector<Cell25> cells25;
-    auto touch = [&](const Eigen::Vector3f& p, int r) {
+    std::vector<int> grow_layers(R.regions.size(), 0);
+    Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+    double max_margin_m = 0.0;
+    for (std::size_t r = 0; r < R.regions.size(); ++r) {
+      const double radius_m = std::sqrt(R.regions[r].area_m2 / M_PI);
+      grow_layers[r] = std::max(2, static_cast<int>(0.5 * radius_m / P.cell_25d_m));
+      max_margin_m = std::max(max_margin_m, (grow_layers[r] + 1) * P.cell_25d_m);
+      for (const auto* sheet : {&front_pts[r], &back_pts[r]})
+        for (const auto& p : *sheet) {
+          const Eigen::Vector2d st = g25.basis.coords(p.cast<double>());
+          lo = lo.cwiseMin(st), hi = hi.cwiseMax(st);
+        }
+    }
+    lo.array() -= max_margin_m, hi.array() += max_margin_m;
+    auto inBox = [&](const Eigen::Vector3f& p) {
+      const Eigen::Vector2d st = g25.basis.coords(p.cast<double>());
+      return st.x() >= lo.x() && st.y() >= lo.y() && st.x() <= hi.x() && st.y() <= hi.y();
+    };
+    // Obstacles in front of the wall (tubes: their visible surface is at least one radius, >= 1.25 cm, in
+    // front) are not wall: excavation only ever removes material, so a wall point is never in front of the
+    // plane by more than the noise tolerance. Cells they occlude are filled below.
+    auto obstacle = [&](const Eigen::Vector3f& p, const Eigen::Isometry3f& T_sensor_common) {
+      return wall.signedDistance(p.cast<double>()) > tolerance((T_sensor_common * p).z());
+    };
+    auto cellOf = [&](const Eigen::Vector3f& p) {
       const std::uint32_t c = c25.insert(g25.key(p));
       if (c == cells25.size()) cells25.emplace_back();
-      if (cells25[c].region < 0) cells25[c].region = r;
+      return c;
     };
-    for (std::size_t r = 0; r < R.regions.size(); ++r) {
-      for (const auto& p : front_pts[r]) touch(p, static_cast<int>(r));
-      for (const auto& p : back_pts[r]) touch(p, static_cast<int>(r));
-    }
+    for (std::size_t r = 0; r < R.regions.size(); ++r)
+      for (const auto* sheet : {&front_pts[r], &back_pts[r]})
+        for (const auto& p : *sheet) {
+          auto& cell = cells25[cellOf(p)];
+          if (cell.region < 0) cell.region = static_cast<int>(r);
+        }
     for (std::size_t i = 0; i < B.size(); ++i)
-      if (status[i] == Visibility::Kept || status[i] == Visibility::SeenThrough) {
-        const std::uint32_t c = c25.find(g25.key(B[i]));
-        if (c == FlatIndex::kNone) continue;
+      if ((status[i] == Visibility::Kept || status[i] == Visibility::SeenThrough) && !background[i] && inBox(B[i]) &&
+          !obstacle(B[i], Tb_inv)) {
+        const std::uint32_t c = cellOf(B[i]);
         cells25[c].hb += wall.signedDistance(B[i].cast<double>());
         ++cells25[c].nb;
       }
-    for (const auto& p : A) {
-      if (!finite(p)) continue;
-      const std::uint32_t c = c25.find(g25.key(p));
-      if (c == FlatIndex::kNone) continue;
-      const double h = wall.signedDistance(p.cast<double>());
+    for (std::size_t j = 0; j < A.size(); ++j) {
+      if (!finite(A[j]) || !inBox(A[j]) || obstacle(A[j], Ta_inv)) continue;
+      const double h = wall.signedDistance(A[j].cast<double>());
       if (h < -P.max_depth_m) continue;
+      const std::uint32_t c = cellOf(A[j]);
       cells25[c].ha += h;
       ++cells25[c].na;
     }
+    auto dhOf = [&](const Cell25& c) { return c.hb / c.nb - c.ha / c.na; };
+    // Ring growth, all regions in step (deterministic: region order, then ring order).
+    std::vector<std::vector<std::uint32_t>> frontier(R.regions.size());
+    for (std::uint32_t c = 0; c < cells25.size(); ++c)
+      if (cells25[c].region >= 0) frontier[static_cast<std::size_t>(cells25[c].region)].push_back(c);
+    for (std::size_t r = 0; r < R.regions.size(); ++r) {
+      for (int layer = 0; layer < grow_layers[r] && !frontier[r].empty(); ++layer) {
+        std::vector<std::uint32_t> ring;
+        for (const std::uint32_t c : frontier[r]) {
+          std::int64_t ci, cj;
+          CellKey::unpack(c25.key(c), ci, cj);
+          for (int di = -1; di <= 1; ++di)
+            for (int dj = -1; dj <= 1; ++dj) {
+              const std::uint32_t n = c25.find(CellKey::pack(ci + di, cj + dj));
+              if (n == FlatIndex::kNone || cells25[n].region >= 0 || !cells25[n].nb || !cells25[n].na) continue;
+              cells25[n].region = static_cast<int>(r);  // tentatively
+              ring.push_back(n);
+            }
+        }
+        if (ring.size() < 3) {
+          for (auto n : ring) cells25[n].region = -1;
+          break;
+        }
+        double sum = 0, sum2 = 0;
+        for (auto n : ring) {
+          const double dh = dhOf(cells25[n]);
+          sum += dh, sum2 += dh * dh;
+        }
+        const double k = static_cast<double>(ring.size());
+        const double mean = sum / k, se = std::sqrt(std::max(0.0, sum2 / k - mean * mean) / k);
+        if (!(mean > 3.0 * se)) {
+          for (auto n : ring) cells25[n].region = -1;
+          break;
+        }
+        frontier[r].swap(ring);
+      }
+    }
+    // Occlusion fill: the wall behind an obstacle (and in its projector shadow) is seen by neither frame,
+    // and the paper's tubes cross the middle of most digs, where they are deepest (-30 % at excavation
+    // step 1 without the fill). A run of cells without data in both frames, at most max_fill_gap_m long
+    // between cells of a region along a row or a column, gets both heights interpolated linearly from the
+    // run's two ends (the mean of the row and the column interpolation where both exist).
+    struct Fill {
+      double hb = 0, ha = 0;
+      int n = 0, region = -1;
+    };
+    std::map<std::uint64_t, Fill> fill;  // ordered: deterministic
+    const std::int64_t i_lo = static_cast<std::int64_t>(std::floor(lo.x() / P.cell_25d_m));
+    const std::int64_t i_hi = static_cast<std::int64_t>(std::floor(hi.x() / P.cell_25d_m));
+    const std::int64_t j_lo = static_cast<std::int64_t>(std::floor(lo.y() / P.cell_25d_m));
+    const std::int64_t j_hi = static_cast<std::int64_t>(std::floor(hi.y() / P.cell_25d_m));
+    const int max_gap = std::max(1, static_cast<int>(std::lround(P.max_fill_gap_m / P.cell_25d_m)));
+    auto regionCell = [&](std::int64_t i, std::int64_t j) {
+      const std::uint32_t c = c25.find(CellKey::pack(i, j));
+      return c != FlatIndex::kNone && cells25[c].region >= 0 && cells25[c].nb && cells25[c].na ? c : FlatIndex::kNone;
+    };
+    auto hasData = [&](std::int64_t i, std::int64_t j) {
+      const std::uint32_t c = c25.find(CellKey::pack(i, j));
+      return c != FlatIndex::kNone && cells25[c].nb && cells25[c].na;
+    };
+    auto scan = [&](bool rows) {
+      const std::int64_t a0 = rows ? j_lo : i_lo, a1 = rows ? j_hi : i_hi;
+      const std::int64_t b0 = rows ? i_lo : j_lo, b1 = rows ? i_hi : j_hi;
+      for (std::int64_t a = a0; a <= a1; ++a) {
+        std::uint32_t last = FlatIndex::kNone;
+        std::int64_t last_b = 0;
+        for (std::int64_t b = b0; b <= b1; ++b) {
+          const std::int64_t i = rows ? b : a, j = rows ? a : b;
+          const std::uint32_t c = regionCell(i, j);
+          if (c != FlatIndex::kNone) {
+            const std::int64_t gap = b - last_b - 1;
+            if (last != FlatIndex::kNone && gap > 0 && gap <= max_gap) {
+              const Cell25 &e0 = cells25[last], &e1 = cells25[c];
+              for (std::int64_t k = last_b + 1; k < b; ++k) {
+                const double w = static_cast<double>(k - last_b) / static_cast<double>(b - last_b);
+                auto& f = fill[rows ? CellKey::pack(k, a) : CellKey::pack(a, k)];
+                f.hb += (1 - w) * e0.hb / e0.nb + w * e1.hb / e1.nb;
+                f.ha += (1 - w) * e0.ha / e0.na + w * e1.ha / e1.na;
+                ++f.n;
+                if (f.region < 0) f.region = e0.region;
+              }
+            }
+            last = c, last_b = b;
+          } else if (hasData(i, j)) {
+            last = FlatIndex::kNone;  // data outside every region breaks the run: that wall is intact
+          }
+        }
+      }
+    };
+    scan(true);
+    scan(false);
     const double a25 = P.cell_25d_m * P.cell_25d_m;
+    for (const auto& [key, f] : fill) {
+      std::int64_t i, j;
+      CellKey::unpack(key, i, j);
+      const double hb = f.hb / f.n, ha = f.ha / f.n;
+      auto& reg = R.regions[static_cast<std::size_t>(f.region)];
+      reg.volume_25d_m3 += a25 * (hb - ha);
+      reg.max_depth_m = std::max(reg.max_depth_m, hb - ha);
+      const Eigen::Vector3d centre = g25.basis.point((static_cast<double>(i) + 0.5) * P.cell_25d_m, (static_cast<double>(j) + 0.5) * P.cell_25d_m);
+      margin_front[static_cast<std::size_t>(f.region)].push_back((centre + hb * g25.basis.normal).cast<float>());
+      margin_back[static_cast<std::size_t>(f.region)].push_back((centre + ha * g25.basis.normal).cast<float>());
+    }
     for (const auto& c : cells25) {
-      if (!c.nb || !c.na) continue;
-      const double dh = c.hb / c.nb - c.ha / c.na;
+      if (c.region < 0 || !c.nb || !c.na) continue;
+      const double dh = dhOf(c);
       auto& reg = R.regions[static_cast<std::size_t>(c.region)];
       reg.volume_25d_m3 += a25 * dh;
       reg.max_depth_m = std::max(reg.max_depth_m, dh);
     }
+  }
+  for (std::size_t r = 0; r < R.regions.size(); ++r) {
+    front_pts[r].insert(front_pts[r].end(), margin_front[r].begin(), margin_front[r].end());
+    back_pts[r].insert(back_pts[r].end(), margin_back[r].begin(), margin_back[r].end());
   }
   R.stages_ms["volume_25d"] = msSince(t);
 

@@ -51,6 +51,9 @@ struct DiffParams {
   /// have lit it (its projector ray is clear in the after frame) is therefore evidence of removal; such
   /// points extend regions that seen-through points started (never start one). 0 disables the inference.
   double projector_baseline_m = 0.075;
+  /// Longest run of 2.5D cells that neither frame sees (behind an obstacle: the paper's tubes are 2-4 cm
+  /// across, plus their projector shadow and parallax) that is interpolated between region cells. >= 0
+  double max_fill_gap_m = 0.06;
   double cell_25d_m = 0.005;      ///< raster cell of the 2.5D volume on the plane (5 mm: see docs/change.md). > 0
   HullMode hull = HullMode::Both;
   /// Alpha (squared radius, m^2) of the concave hull; empty = automatic per region (docs/change.md). > 0
