@@ -8,3 +8,7 @@ demoseg_set_warnings(read_dataset)
 add_executable(measure_demolition measure_demolition.cpp)
 target_link_libraries(measure_demolition PRIVATE demoseg::core)
 demoseg_set_warnings(measure_demolition)
+
+add_executable(segment_sequence segment_sequence.cpp)
+target_link_libraries(segment_sequence PRIVATE demoseg::core)
+demoseg_set_warnings(segment_sequence)

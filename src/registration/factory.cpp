@@ -35,12 +35,16 @@ std::string known(Registry<Factory>& r) {
 
 template <typename Factory>
 auto create(Registry<Factory>& r, const std::string& name, const RegistrationParams& p, const char* what) {
-  std::lock_guard<std::mutex> lock(r.mutex);
-  const auto it = r.entries.find(name);
-  if (it == r.entries.end()) {
-    throw ParameterError(std::string("unknown ") + what + " '" + name + "' (known: " + known(r) + ")");
+  Factory f;
+  {
+    std::lock_guard<std::mutex> lock(r.mutex);
+    const auto it = r.entries.find(name);
+    if (it == r.entries.end()) {
+      throw ParameterError(std::string("unknown ") + what + " '" + name + "' (known: " + known(r) + ")");
+    }
+    f = it->second;
   }
-  return it->second(p);
+  return f(p);  // outside the lock: a factory may build on another registered one
 }
 
 template <typename Factory>

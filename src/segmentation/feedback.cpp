@@ -17,8 +17,9 @@ bool sameCylinder(const Cylinder& a, const Cylinder& b, const FeedbackParams& p)
          std::abs(a.radius - b.radius) <= p.match_radius_m;
 }
 
-std::optional<Plane> planeFromContactLines(const std::vector<Cylinder>& cyl, const Plane& wall, double min_spread_m) {
-  if (cyl.size() < 2) return std::nullopt;
+namespace {
+
+std::optional<Plane> contactPlane(const std::vector<Cylinder>& cyl, const Plane& wall, double min_spread_m) {
   std::vector<Eigen::Vector3d> pts;
   for (const auto& c : cyl) {
     Eigen::Vector3d toward = wall.normal() - c.direction * c.direction.dot(wall.normal());
@@ -45,6 +46,22 @@ std::optional<Plane> planeFromContactLines(const std::vector<Cylinder>& cyl, con
   const Eigen::Vector3d n = es.eigenvectors().col(0);
   Plane p(n, -n.dot(mean));
   if (p.normal().dot(wall.normal()) < 0) p = Plane(Eigen::Vector4d(-p.coeffs));
+  return p;
+}
+
+}  // namespace
+
+std::optional<Plane> planeFromContactLines(const std::vector<Cylinder>& cyl, const Plane& wall, double min_spread_m) {
+  if (cyl.size() < 2) return std::nullopt;
+  // Where a tube touches the wall depends on the wall's normal, which is what we estimate: start from the
+  // propagated plane and re-derive the contact lines from each new estimate (converges in a few steps; the
+  // error is second order in the tilt).
+  std::optional<Plane> p = contactPlane(cyl, wall, min_spread_m);
+  for (int it = 0; it < 4 && p; ++it) {
+    const auto next = contactPlane(cyl, *p, min_spread_m);
+    if (!next) break;
+    p = next;
+  }
   return p;
 }
 
