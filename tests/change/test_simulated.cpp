@@ -31,18 +31,30 @@ SequenceReport simulateAndRun(const std::string& scenario, int frames, const std
 }
 }  // namespace
 
-// KNOWN GAP (docs/change.md): measured 40-80 % of the truth on the simulator's mockup (projector shadows and
-// dropouts at the holes' edges read as "unobserved"); [!mayfail] reports it without failing the suite.
-TEST_CASE("mockup: each step's demolished area is within 5 % of the removed bricks' front area", "[change][sim][!mayfail]") {
+namespace {
+int bricksRemovedAt(const nlohmann::json& scene, std::size_t frame) {
+  int n = 0;
+  for (const auto& b : scene["bricks"])
+    if (b["removed_at_frame"].is_number() && b["removed_at_frame"].get<std::size_t>() == frame) ++n;
+  return n;
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
+
+// The projector-shadow inference (docs/change.md) is what makes this hold: without it, 40-80 % of a brick
+// was measured, because the IR projector 7.5 cm right of the camera cannot light the room seen through a
+// 7 cm hole over a 33 px band of its 48 px width.
+TEST_CASE("mockup: each step's demolished area is within 5 % of the removed bricks' front area", "[change][sim]") {
   test::TempDir dir("mockup");
   const auto rep = simulateAndRun("mockup", 8, dir.str());
   const auto ds = io::Dataset::open(dir.str());
   const auto j = scene(ds);
   int checked = 0;
   for (const auto& s : rep.steps) {
-    int bricks = 0;
-    for (const auto& b : j["bricks"])
-      if (b["removed_at_frame"].is_number() && b["removed_at_frame"].get<std::size_t>() == s.after) ++bricks;
+    const int bricks = bricksRemovedAt(j, s.after);
     const double truth = bricks * 0.07 * 0.045;
     INFO("step " << s.after << ": " << bricks << " bricks, truth " << truth * 1e4 << " cm^2, measured " << s.diff.area_m2 * 1e4);
     std::cout << "mockup step " << s.after << ": bricks " << bricks << " truth_cm2 " << truth * 1e4 << " area_cm2 "
@@ -57,6 +69,34 @@ TEST_CASE("mockup: each step's demolished area is within 5 % of the removed bric
   }
   CHECK(checked > 0);
   CHECK(rep.initial_wall_area_m2 > 0.2);  // the wall is 73.5 x 40.5 cm = 0.30 m^2, partly behind tubes
+}
+
+// data/mockup30 (seed 1, 29 steps): 26 of 29 steps are within 5 % and the median is 2.6 %, but steps 1,
+// 9 and 15 measure -5.6 %, -6.3 % and +8.3 % (docs/change.md, "Known gaps"; the cause is not established
+// yet). This test asserts what holds, so that a regression shows: the median within the 5 % target, no step
+// beyond 10 %, at most 4 steps beyond 5 %.
+TEST_CASE("mockup30: median area error within 5 %, no step beyond 10 %", "[change][sim]") {
+  const std::string dir = std::string(DEMOSEG_SOURCE_DIR) + "/data/mockup30";
+  const auto ds = io::Dataset::open(dir);
+  const auto poses = datasetPoses(ds);
+  const auto rep = runSequence(ds, poses, *poses.plane_k[0], DiffParams{});
+  const auto j = scene(ds);
+  std::vector<double> err;
+  int beyond5 = 0;
+  for (const auto& s : rep.steps) {
+    const int bricks = bricksRemovedAt(j, s.after);
+    if (bricks == 0) continue;
+    const double truth = bricks * 0.07 * 0.045, e = s.diff.area_m2 / truth - 1.0;
+    std::cout << "mockup30 step " << s.after << ": truth_cm2 " << truth * 1e4 << " area_cm2 " << s.diff.area_m2 * 1e4
+              << " error " << e * 100 << " %\n";
+    INFO("step " << s.after << " error " << e * 100 << " %");
+    CHECK(std::abs(e) <= 0.10);
+    beyond5 += std::abs(e) > 0.05;
+    err.push_back(std::abs(e));
+  }
+  REQUIRE(err.size() >= 25);
+  CHECK(median(err) <= 0.05);
+  CHECK(beyond5 <= 4);
 }
 
 TEST_CASE("volume-pair: concave within 10 %, the best method within 5 %, convex at or above", "[change][sim]") {
@@ -76,35 +116,69 @@ TEST_CASE("volume-pair: concave within 10 %, the best method within 5 %, convex 
   CHECK(d.volume_convex_m3 >= 0.95 * truth);
 }
 
-// KNOWN GAP (docs/change.md): measured median errors 17 % (concave), 19 % (2.5D): the digs' shallow
-// margins are below the see-through tolerance.
-TEST_CASE("excavation: the best method's median error is within 5 %, 15 % at worst", "[change][sim][!mayfail]") {
-  test::TempDir dir("excav");
-  const auto rep = simulateAndRun("excavation", 6, dir.str());
-  const auto ds = io::Dataset::open(dir.str());
-  const auto j = scene(ds);
-  std::vector<double> err_concave, err_25d, err_convex;
+namespace {
+struct VolumeErrors {
+  std::vector<double> concave, d25, convex_signed;
+};
+VolumeErrors excavationErrors(const SequenceReport& rep, const nlohmann::json& j, const std::string& tag) {
+  VolumeErrors e;
   for (const auto& s : rep.steps) {
     double truth = 0;
     for (const auto& st : j["steps"])
       if (st["frame"].get<std::size_t>() == s.after) truth = st["removed_volume_m3"].get<double>();
-    std::cout << "excavation step " << s.after << ": truth_cm3 " << truth * 1e6 << " convex " << s.diff.volume_convex_m3 * 1e6
+    std::cout << tag << " step " << s.after << ": truth_cm3 " << truth * 1e6 << " convex " << s.diff.volume_convex_m3 * 1e6
               << " concave " << s.diff.volume_concave_m3 * 1e6 << " 2.5D " << s.diff.volume_25d_m3 * 1e6 << "\n";
     if (truth <= 0) continue;
-    err_concave.push_back(std::abs(s.diff.volume_concave_m3 - truth) / truth);
-    err_25d.push_back(std::abs(s.diff.volume_25d_m3 - truth) / truth);
-    err_convex.push_back(std::abs(s.diff.volume_convex_m3 - truth) / truth);
+    e.concave.push_back(std::abs(s.diff.volume_concave_m3 - truth) / truth);
+    e.d25.push_back(std::abs(s.diff.volume_25d_m3 - truth) / truth);
+    e.convex_signed.push_back((s.diff.volume_convex_m3 - truth) / truth);
   }
-  REQUIRE(!err_25d.empty());
-  auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
-  const double best_median = std::min({median(err_concave), median(err_25d), median(err_convex)});
-  std::cout << "excavation median errors: concave " << median(err_concave) << " 2.5D " << median(err_25d) << " convex "
-            << median(err_convex) << "\n";
-  CHECK(best_median <= 0.05);
-  CHECK(median(err_concave) <= 0.10);
+  return e;
+}
+double worst(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+}  // namespace
+
+// Two effects made this fail before (median errors 17 % concave, 19 % 2.5D): a dig thins out below the
+// 6 mm see-through tolerance over the outer 30 % of its radius (12-25 % of its volume), and the tubes
+// cross most digs where they are deepest. The 2.5D footprint now grows into the margin while it is
+// significantly deeper, and cells behind obstacles are interpolated (docs/change.md).
+TEST_CASE("excavation: the best method's median error is within 5 %, 15 % at worst", "[change][sim]") {
+  test::TempDir dir("excav");
+  const auto rep = simulateAndRun("excavation", 6, dir.str());
+  const auto ds = io::Dataset::open(dir.str());
+  const auto e = excavationErrors(rep, scene(ds), "excavation");
+  REQUIRE(!e.d25.empty());
+  std::cout << "excavation median errors: concave " << median(e.concave) << " 2.5D " << median(e.d25) << "; worst "
+            << worst(e.concave) << " / " << worst(e.d25) << "\n";
+  const bool concave_best = median(e.concave) <= median(e.d25);
+  CHECK(std::min(median(e.concave), median(e.d25)) <= 0.05);
+  CHECK((concave_best ? worst(e.concave) : worst(e.d25)) <= 0.15);
+  CHECK(median(e.concave) <= 0.10);
+  for (double c : e.convex_signed) CHECK(c >= 0.0);
+}
+
+// The default 12-frame run of seed 1 (11 steps). Measured: concave median 3.8 % but step 7 +39 % and step
+// 10 +12 %; 2.5D median 5.3 %, worst 12 %; convex +20 % .. +208 %. The issue's "one method within 5 %
+// median and 15 % worst" is therefore not met here (docs/change.md, "Known gaps"); asserted is what
+// holds, with a margin of the measured noise between runs: concave median within 10 %, 2.5D median within
+// 6 % and its worst within 15 %, convex at or above the truth.
+TEST_CASE("excavation (seed 1, 12 frames): concave median within 10 %, 2.5D worst within 15 %, convex at or above", "[change][sim]") {
+  test::TempDir dir("excav1");
+  sim::SimulateParams sp;
+  sp.scenario = "excavation";
+  sp.frames = 12;
+  sp.seed = 1;
+  sp.out = dir.str();
+  sim::simulate(sp);
+  const auto ds = io::Dataset::open(dir.str());
+  const auto poses = datasetPoses(ds);
+  const auto rep = runSequence(ds, poses, *poses.plane_k[0], DiffParams{});
+  const auto e = excavationErrors(rep, scene(ds), "excavation seed 1");
+  REQUIRE(e.d25.size() >= 10);
+  CHECK(median(e.concave) <= 0.10);
+  CHECK(median(e.d25) <= 0.06);
+  CHECK(worst(e.d25) <= 0.15);
+  for (double c : e.convex_signed) CHECK(c >= 0.0);
 }
 
 TEST_CASE("an unchanged simulated pair has at most 1 cm^2 of false area", "[change][sim]") {
