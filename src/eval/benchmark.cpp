@@ -106,6 +106,7 @@ VariantScore runVariant(const io::Dataset& ds, const std::string& variant, const
     const FrameResult r = prop.process(*frame.cloud, ds.camera(), frame.odometry, frame.timestamp);
     const ScanView view = prepareScan(*frame.cloud, ds.camera(), params.scan, frame.odometry, frame.timestamp);
     vs.frames.push_back(scoreFrame(ds, k, r, view, params, o.ransac_truth));
+    if (std::find(o.keep_frames.begin(), o.keep_frames.end(), k) != o.keep_frames.end()) vs.kept.push_back(r);
     if (o.progress) o.progress(k + 1, n);
   }
   auto col = [&](double FrameScore::*m) {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "demoseg/core/error.hpp"
+#include "demoseg/io/plot.hpp"
 
 namespace fs = std::filesystem;
 
@@ -158,6 +159,104 @@ void writeBenchReport(const std::string& folder, const std::vector<VariantScore>
   std::ofstream md((fs::path(folder) / "table1.md").string(), std::ios::trunc);
   md << table1Markdown(scores, dataset);
   if (!md) throw IoError(folder + "/table1.md: cannot write");
+
+  const VariantScore* refined = nullptr;
+  const VariantScore* naive = nullptr;
+  for (const auto& s : scores) {
+    if (s.variant == "odom-refined") refined = &s;
+    if (s.variant == "odom-naive-nofeedback") naive = &s;
+  }
+  auto series = [](const VariantScore& s, double FrameScore::*m, const std::string& name, io::Rgb colour, bool dashed) {
+    io::Series out;
+    out.name = name;
+    out.colour = colour;
+    out.dashed = dashed;
+    out.marker_px = 4;
+    for (const auto& f : s.frames) {
+      out.x.push_back(static_cast<double>(f.index));
+      out.y.push_back(f.*m);
+    }
+    return out;
+  };
+  const auto path = [&](const char* name) { return (fs::path(folder) / name).string(); };
+  if (refined && naive) {
+    // Fig. 9 of the paper: refined dashed, naive (both without feedback) solid.
+    const io::Rgb blue{31, 119, 180}, red{214, 39, 40};
+    io::PlotSpec spec;
+    spec.xlabel = "frame";
+    spec.title = "Fig. 9a: plane displacement (angle) on " + dataset;
+    spec.ylabel = "angle between normals (deg)";
+    spec.ymin = 0.0;
+    io::writeLinePlot(path("fig9_plane_angle.png"), spec,
+                      {series(*naive, &FrameScore::angle_deg, "naive, no feedback", red, false),
+                       series(*refined, &FrameScore::angle_deg, "refined", blue, true)});
+    spec.title = "Fig. 9a': plane displacement (offset at the wall centre) on " + dataset;
+    spec.ylabel = "offset (mm)";
+    io::writeLinePlot(path("fig9_plane_offset.png"), spec,
+                      {series(*naive, &FrameScore::offset_mm, "naive, no feedback", red, false),
+                       series(*refined, &FrameScore::offset_mm, "refined", blue, true)});
+    spec.title = "Fig. 9b: segmentation index on " + dataset;
+    spec.ylabel = "misclassified wall + obstacle points (%)";
+    io::writeLinePlot(path("fig9_segmentation.png"), spec,
+                      {series(*naive, &FrameScore::seg_index_pct, "naive, no feedback", red, false),
+                       series(*refined, &FrameScore::seg_index_pct, "refined", blue, true)});
+  }
+  if (!scores.empty()) {
+    io::PlotSpec spec;
+    spec.title = "camera pose error against the true pose (frame k -> 0) on " + dataset;
+    spec.xlabel = "frame";
+    spec.ylabel = "translation error (mm)";
+    spec.ymin = 0.0;
+    std::vector<io::Series> ss;
+    for (std::size_t i = 0; i < scores.size(); ++i)
+      ss.push_back(series(scores[i], &FrameScore::pose_err_mm, scores[i].variant, io::seriesColour(i), false));
+    ss.push_back(series(scores[0], &FrameScore::odom_err_mm, "odometry alone", io::Rgb{90, 90, 90}, true));
+    io::writeLinePlot(path("pose_error.png"), spec, ss);
+  }
+}
+
+RgbImage renderSegmentation(const FrameResult& r, const CameraIntrinsics& c, const RgbImage* rgb) {
+  const int W = r.labels.width, H = r.labels.height;
+  RgbImage img(W, H, 3, 0);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      io::Rgb base = rgb ? io::getPixel(*rgb, u, v) : io::Rgb{160, 160, 160};
+      const std::uint8_t l = r.labels.at(u, v);
+      io::Rgb out = base;
+      if (l == kObstacle) out = io::blend(base, io::Rgb{255, 30, 30}, 0.65);
+      else if (l == kOther) out = io::blend(base, io::Rgb{0, 0, 0}, 0.55);
+      else if (l == kNoReading) out = io::Rgb{0, 0, 0};
+      else out = io::blend(base, io::Rgb{60, 140, 255}, 0.15);
+      io::setPixel(img, u, v, out);
+    }
+  auto project = [&](const Eigen::Vector3d& p, double& u, double& v) {
+    if (p.z() <= 1e-3) return false;
+    u = c.fx * p.x() / p.z() + c.cx;
+    v = c.fy * p.y() / p.z() + c.cy;
+    return true;
+  };
+  const io::Rgb yellow{255, 220, 0};
+  for (const auto& o : r.obstacles) {
+    if (o.type != Obstacle::Type::Cylinder) continue;
+    const Cylinder& cy = o.cylinder;
+    const Eigen::Vector3d side = cy.direction.cross(cy.point).normalized() * cy.radius;
+    for (const Eigen::Vector3d off : {Eigen::Vector3d(Eigen::Vector3d::Zero()), Eigen::Vector3d(side), Eigen::Vector3d(-side)}) {
+      double u0, v0, u1, v1;
+      if (project(cy.point + off - 0.5 * cy.length * cy.direction, u0, v0) &&
+          project(cy.point + off + 0.5 * cy.length * cy.direction, u1, v1))
+        io::drawLine(img, u0, v0, u1, v1, yellow, off.isZero() ? 1.0 : 2.0);
+    }
+    double u, v;
+    if (project(cy.point, u, v)) {
+      char b[64];
+      std::snprintf(b, sizeof b, "r=%.1f cm", cy.radius * 100);
+      io::drawLabel(img, static_cast<int>(u) + 6, static_cast<int>(v) - 6, b, io::Rgb{0, 0, 0}, yellow, 1);
+    }
+  }
+  char b[96];
+  std::snprintf(b, sizeof b, "frame %zu  %s  %zu obstacles", r.index, toString(r.status), r.obstacles.size());
+  io::drawLabel(img, 6, 6, b, io::Rgb{255, 255, 255}, io::Rgb{0, 0, 0}, 2);
+  return img;
 }
 
 }  // namespace demoseg::eval

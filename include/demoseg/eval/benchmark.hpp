@@ -42,12 +42,14 @@ struct VariantScore {
   int errors = 0;  ///< frames with an obstacle error
   int lost = 0, feedback = 0;
   double worst_pose_excess_mm = NAN;  ///< max over frames of (pose error - odometry error)
+  std::vector<FrameResult> kept;      ///< full results of BenchOptions::keep_frames, for pictures
 };
 
 struct BenchOptions {
   std::size_t max_frames = 0;  ///< 0 = all
   std::uint64_t seed = 42;
   bool ransac_truth = true;
+  std::vector<std::size_t> keep_frames;  ///< keep these frames' full results (labels, primitives)
   std::function<void(std::size_t done, std::size_t total)> progress;
 };
 

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "demoseg/core/image.hpp"
 #include "demoseg/eval/benchmark.hpp"
 
 namespace demoseg::eval {
@@ -18,8 +19,12 @@ bool paperRow(const std::string& variant, PaperRow& row);
 std::string table1Text(const std::vector<VariantScore>& scores, const std::string& dataset);
 std::string table1Markdown(const std::vector<VariantScore>& scores, const std::string& dataset);
 void writeBenchJson(const std::string& path, const std::vector<VariantScore>& scores, const std::string& dataset);
-/// table1.md, bench.json and, when the refined and naive-no-feedback variants ran, fig9_plane.png and
-/// fig9_segmentation.png.
+/// table1.md, bench.json, pose_error.png and, when the refined and naive-no-feedback variants ran, Fig. 9 as
+/// fig9_plane_angle.png, fig9_plane_offset.png and fig9_segmentation.png.
 void writeBenchReport(const std::string& folder, const std::vector<VariantScore>& scores, const std::string& dataset);
+
+/// A front view for people: the RGB image (or grey depth shading without one) with wall pixels left as they
+/// are, obstacle pixels tinted red, off-wall pixels dimmed, and each cylinder's axis and outline drawn.
+RgbImage renderSegmentation(const FrameResult& r, const CameraIntrinsics& camera, const RgbImage* rgb);
 
 }  // namespace demoseg::eval

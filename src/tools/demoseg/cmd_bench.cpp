@@ -14,6 +14,8 @@
 #include "demoseg/core/error.hpp"
 #include "demoseg/eval/benchmark.hpp"
 #include "demoseg/eval/report.hpp"
+#include "demoseg/io/plot.hpp"
+#include "demoseg/io/png.hpp"
 #include "progress.hpp"
 
 namespace fs = std::filesystem;
@@ -40,12 +42,29 @@ int runBench(const BenchCmd& o) {
     opt.seed = o.seed;
     opt.ransac_truth = !o.no_ransac;
     opt.progress = [&bar](std::size_t d, std::size_t) { bar.update(d); };
+    const std::size_t n = o.frames ? std::min(o.frames, ds.size()) : ds.size();
+    if (!o.report.empty()) opt.keep_frames = {0, n / 2, n - 1};
     scores.push_back(eval::runVariant(ds, v, opt));
     bar.done();
   }
   std::cout << eval::table1Text(scores, o.dataset);
   if (!o.json.empty()) eval::writeBenchJson(o.json, scores, o.dataset);
-  if (!o.report.empty()) eval::writeBenchReport(o.report, scores, o.dataset);
+  if (!o.report.empty()) {
+    eval::writeBenchReport(o.report, scores, o.dataset);
+    // Front views of the first, middle and last frames for each variant: what the robot believes.
+    for (const auto& s : scores) {
+      std::vector<RgbImage> views;
+      std::vector<std::string> captions;
+      for (const auto& r : s.kept) {
+        const auto rgb = ds.rgb(r.index);
+        views.push_back(eval::renderSegmentation(r, ds.camera(), rgb ? &*rgb : nullptr));
+        captions.push_back(s.variant + ", frame " + std::to_string(r.index));
+      }
+      if (!views.empty())
+        io::writePngRgb((fs::path(o.report) / ("front_" + s.variant + ".png")).string(),
+                        io::renderPanels(views, static_cast<int>(views.size()), captions));
+    }
+  }
   int lost = 0;
   for (const auto& s : scores) lost += s.lost;
   std::cout << "bench: " << scores.size() << " variants on " << ds.size() << " frames of " << o.dataset << ", "
