@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
+#include <map>
+#include <string>
 #include <unordered_set>
 
 #include <pcl/octree/octree_pointcloud_changedetector.h>
@@ -40,10 +42,12 @@ int main(int argc, char** argv) {
   no_hull.hull = change::HullMode::None;
   std::vector<double> t_diff, t_full, t_hulls, t_convex, t_alpha, t_pcl, t_naive;
   change::DiffResult last;
+  std::map<std::string, std::vector<double>> t_stage;
   for (int r = 0; r < repeats; ++r) {
     auto t = Clock::now();
     last = change::ChangeDetector(no_hull).run(in);
     t_diff.push_back(ms(t));
+    for (const auto& [name, v] : last.stages_ms) t_stage[name].push_back(v);
     t = Clock::now();
     const auto full = change::ChangeDetector().run(in);
     t_full.push_back(ms(t));
@@ -93,5 +97,8 @@ int main(int argc, char** argv) {
             << "  alpha shape alone      median " << median(t_alpha) << " ms on 3000 points\n"
             << "  ref: PCL octree change median " << median(t_pcl) << " ms (ratio ours/PCL " << median(t_diff) / median(t_pcl) << ")\n"
             << "  ref: unordered_set XOR median " << median(t_naive) << " ms (ratio ours/naive " << median(t_diff) / median(t_naive) << ")\n";
+  std::cout << "  diff stages (medians, ms):";
+  for (const auto& [name, v] : t_stage) std::cout << " " << name << " " << median(v);
+  std::cout << "\n";
   return 0;
 }

@@ -107,6 +107,36 @@ std::vector<Eigen::Vector3f> toCommon(const Scan& scan) {
   return out;
 }
 
+// Image tiles (16 x 16 px) near marked pixels, dilated by one tile: a leaf of 1 cm spans about 6 px at
+// 1 m, so any point sharing a leaf with a marked point lies in a marked tile or next to one. An empty mask
+// (unorganized scan, where an index is not a pixel) says "near" everywhere.
+class TileMask {
+ public:
+  TileMask() = default;
+  template <typename Fill>
+  TileMask(int width, int height, Fill&& fill) : w_(width), tw_((width + kTile - 1) / kTile), th_((height + kTile - 1) / kTile) {
+    std::vector<char> raw(static_cast<std::size_t>(tw_) * th_, 0);
+    fill([&](int px) { raw[static_cast<std::size_t>((px / w_) / kTile * tw_ + (px % w_) / kTile)] = 1; });
+    tiles_.assign(raw.size(), 0);
+    for (int ty = 0; ty < th_; ++ty)
+      for (int tx = 0; tx < tw_; ++tx)
+        if (raw[static_cast<std::size_t>(ty * tw_ + tx)])
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int x = tx + dx, y = ty + dy;
+              if (x >= 0 && y >= 0 && x < tw_ && y < th_) tiles_[static_cast<std::size_t>(y * tw_ + x)] = 1;
+            }
+  }
+  bool near(int px) const {
+    return tiles_.empty() || tiles_[static_cast<std::size_t>((px / w_) / kTile * tw_ + (px % w_) / kTile)];
+  }
+
+ private:
+  static constexpr int kTile = 16;
+  int w_ = 1, tw_ = 0, th_ = 0;
+  std::vector<char> tiles_;
+};
+
 std::size_t countFinite(const Scan& s) {
   std::size_t n = 0;
   for (const auto& p : s.points) n += finite(p);
@@ -122,6 +152,7 @@ struct VoxelStat {
   bool after_occupied = false;
   bool core = false;           // occupied before, free after: the octree XOR (before side) after the vote
   bool grow = false;           // mostly removed by the evidence, free after: may extend a region
+  bool supported = false;      // holds an evidence pixel with evidence beside it in the image
   int region = -1;             // core or grown member of this region
 };
 
@@ -383,17 +414,51 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     ++vs[v].judged;
     voxel_of[i] = v;
   }
+  // Only points near a candidate can share its leaf: coarse tile masks of both images (organized scans)
+  // spare the other ~300k points of each frame their hash lookups.
+  // A lone evidence pixel (no evidence among its 8 image neighbours) is the 0.13 % of false see-through
+  // readings at 3 sigma scattered over the whole image: it marks no tile, and a leaf holding only such
+  // pixels can neither start nor extend a region (it may still be a rim leaf: a pixel's worth of area).
+  std::vector<char> supported(B.size(), 1);
+  if (bufB.organized()) {
+    const int w = bufB.width(), h = bufB.height();
+    for (std::size_t i = 0; i < B.size(); ++i) {
+      if (voxel_of[i] == FlatIndex::kNone) continue;
+      const int u = static_cast<int>(i) % w, v = static_cast<int>(i) / w;
+      int n = 0;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if ((du || dv) && uu >= 0 && vv >= 0 && uu < w && vv < h) n += weight[static_cast<std::size_t>(vv * w + uu)] > 0.0f;
+        }
+      supported[i] = n > 0;
+      if (supported[i]) vs[voxel_of[i]].supported = true;
+    }
+  } else {
+    for (auto& v : vs) v.supported = true;
+  }
+  const TileMask near_b = bufB.organized() ? TileMask(bufB.width(), bufB.height(), [&](auto&& mark) {
+    for (std::size_t i = 0; i < B.size(); ++i)
+      if (voxel_of[i] != FlatIndex::kNone && supported[i]) mark(static_cast<int>(i));
+  }) : TileMask();
+  const TileMask near_a = bufA.organized() ? TileMask(bufA.width(), bufA.height(), [&](auto&& mark) {
+    for (std::size_t i = 0; i < B.size(); ++i)
+      if (voxel_of[i] != FlatIndex::kNone && supported[i]) {
+        const int px = bufA.pixelOf(Ta_inv * B[i]);
+        if (px >= 0) mark(px);
+      }
+  }) : TileMask();
   if (!vs.empty()) {
     for (std::size_t i = 0; i < B.size(); ++i)
-      if (judged[i] && weight[i] <= 0.0f) {
+      if (judged[i] && weight[i] <= 0.0f && near_b.near(static_cast<int>(i))) {
         const std::uint32_t v = vox.find(grid.key(B[i]));
         if (v == FlatIndex::kNone) continue;
         vs[v].kept += status[i] == Visibility::Kept;
         ++vs[v].judged;
       }
-    for (const auto& p : A)
-      if (finite(p)) {
-        const std::uint32_t v = vox.find(grid.key(p));
+    for (std::size_t j = 0; j < A.size(); ++j)
+      if (near_a.near(static_cast<int>(j)) && finite(A[j])) {
+        const std::uint32_t v = vox.find(grid.key(A[j]));
         if (v != FlatIndex::kNone) vs[v].after_occupied = true;
       }
   }
@@ -401,8 +466,8 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   // occupies it: occupied before, not after (Sect. 4.6), confirmed as free space rather than unobserved.
   // Leaves whose evidence is mostly the shadow inference may only extend such a region.
   for (auto& s : vs) {
-    s.core = s.removed > 0 && s.removed >= s.kept && !s.after_occupied;
-    s.grow = !s.after_occupied && 2.0f * s.evidence >= static_cast<float>(s.judged);
+    s.core = s.supported && s.removed > 0 && s.removed >= s.kept && !s.after_occupied;
+    s.grow = s.supported && !s.after_occupied && 2.0f * s.evidence >= static_cast<float>(s.judged);
   }
   R.stages_ms["voxels"] = msSince(t);
 
@@ -538,7 +603,7 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   // Points far in front of the plane (the floor before the wall projects onto its bottom cells, tubes) are
   // not wall surface and must not dilute a cell's fraction.
   const double front_band_m = 2.0 * P.voxel_m;
-  if (!cs.empty())
+  if (!cs.empty() && !by_ray)  // organized scans measure footprints and need no count
     for (std::size_t i = 0; i < B.size(); ++i)
       if (judged[i] && wall.signedDistance(B[i].cast<double>()) <= front_band_m) {
         const std::uint32_t c = cells.find(areaKey(i));
@@ -629,10 +694,16 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   std::vector<std::uint32_t> new_vox_of(new_idx.size());
   for (std::size_t n = 0; n < new_idx.size(); ++n) new_vox_of[n] = new_vox.insert(grid.key(A[new_idx[n]]));
   std::vector<char> in_before(new_vox.size(), 0);
+  const TileMask near_new = bufB.organized() ? TileMask(bufB.width(), bufB.height(), [&](auto&& mark) {
+    for (const auto j : new_idx) {
+      const int px = bufB.pixelOf(Tb_inv * A[j]);
+      if (px >= 0) mark(px);
+    }
+  }) : TileMask();
   if (new_vox.size())
-    for (const auto& p : B)
-      if (finite(p)) {
-        const std::uint32_t v = new_vox.find(grid.key(p));
+    for (std::size_t i = 0; i < B.size(); ++i)
+      if (near_new.near(static_cast<int>(i)) && finite(B[i])) {
+        const std::uint32_t v = new_vox.find(grid.key(B[i]));
         if (v != FlatIndex::kNone) in_before[v] = 1;
       }
   // Per region: the removed (front) sheet and the new (back) sheet.
