@@ -3,6 +3,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "demoseg/change/diff.hpp"
@@ -304,7 +305,15 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   const Plane wall(plane.coeffs);  // re-normalizes and rejects a zero normal
 
   auto t = Clock::now();
-  const std::vector<Eigen::Vector3f> B = toCommon(before), A = toCommon(after);
+  // The before frame usually is the common frame: its points are then used in place.
+  std::vector<Eigen::Vector3f> B_moved, A_moved;
+  auto inCommon = [](const Scan& scan, std::vector<Eigen::Vector3f>& store) -> const std::vector<Eigen::Vector3f>& {
+    if (scan.T_common_sensor.matrix() == Eigen::Matrix4d::Identity()) return scan.points;
+    store = toCommon(scan);
+    return store;
+  };
+  const std::vector<Eigen::Vector3f>& B = inCommon(before, B_moved);
+  const std::vector<Eigen::Vector3f>& A = inCommon(after, A_moved);
   const detail::DepthBuffer bufB(before), bufA(after);
   const Eigen::Isometry3f Tb_inv = before.T_common_sensor.inverse().cast<float>();
   const Eigen::Isometry3f Ta_inv = after.T_common_sensor.inverse().cast<float>();
@@ -762,7 +771,19 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
         }
     }
     lo.array() -= max_margin_m, hi.array() += max_margin_m;
+    // A 3D box first (float comparisons), then the plane coordinates: most of the frame is far away.
+    Eigen::Vector3f box_lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), box_hi = -box_lo;
+    for (std::size_t r = 0; r < R.regions.size(); ++r)
+      for (const auto* sheet : {&front_pts[r], &back_pts[r]})
+        for (const auto& p : *sheet) box_lo = box_lo.cwiseMin(p), box_hi = box_hi.cwiseMax(p);
+    // The sheets span the region's depth already; the margin adds only lateral extent (and the plane's
+    // tilt over it, bounded by the margin itself).
+    box_lo.array() -= static_cast<float>(max_margin_m + P.voxel_m);
+    box_hi.array() += static_cast<float>(max_margin_m + P.voxel_m);
     auto inBox = [&](const Eigen::Vector3f& p) {
+      if (!(p.x() >= box_lo.x() && p.y() >= box_lo.y() && p.z() >= box_lo.z() && p.x() <= box_hi.x() &&
+            p.y() <= box_hi.y() && p.z() <= box_hi.z()))
+        return false;
       const Eigen::Vector2d st = g25.basis.coords(p.cast<double>());
       return st.x() >= lo.x() && st.y() >= lo.y() && st.x() <= hi.x() && st.y() <= hi.y();
     };
