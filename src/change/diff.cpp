@@ -776,10 +776,10 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     for (std::size_t r = 0; r < R.regions.size(); ++r)
       for (const auto* sheet : {&front_pts[r], &back_pts[r]})
         for (const auto& p : *sheet) box_lo = box_lo.cwiseMin(p), box_hi = box_hi.cwiseMax(p);
-    // The sheets span the region's depth already; the margin adds only lateral extent (and the plane's
-    // tilt over it, bounded by the margin itself).
-    box_lo.array() -= static_cast<float>(max_margin_m + P.voxel_m);
-    box_hi.array() += static_cast<float>(max_margin_m + P.voxel_m);
+    // The sheets span the region's depth already; the margin adds its lateral extent, and as much again
+    // in depth for a plane tilted up to 45 degrees to the camera axes.
+    box_lo.array() -= static_cast<float>(2.0 * max_margin_m + P.voxel_m);
+    box_hi.array() += static_cast<float>(2.0 * max_margin_m + P.voxel_m);
     auto inBox = [&](const Eigen::Vector3f& p) {
       if (!(p.x() >= box_lo.x() && p.y() >= box_lo.y() && p.z() >= box_lo.z() && p.x() <= box_hi.x() &&
             p.y() <= box_hi.y() && p.z() <= box_hi.z()))

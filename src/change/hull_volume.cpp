@@ -4,10 +4,13 @@
 #include <cmath>
 #include <string>
 
-#include <CGAL/Alpha_shape_3.h>
-#include <CGAL/Alpha_shape_cell_base_3.h>
-#include <CGAL/Alpha_shape_vertex_base_3.h>
+#include <algorithm>
+#include <numeric>
+#include <utility>
+
 #include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Triangulation_cell_base_with_info_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Surface_mesh.h>
@@ -21,11 +24,25 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = K::Point_3;
 using Mesh = CGAL::Surface_mesh<Point>;
-using Vb = CGAL::Alpha_shape_vertex_base_3<K>;
-using Cb = CGAL::Alpha_shape_cell_base_3<K>;
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::size_t, K>;
+using Cb = CGAL::Triangulation_cell_base_with_info_3<std::size_t, K>;
 using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
-using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds, CGAL::Fast_location>;
-using AlphaShape = CGAL::Alpha_shape_3<Delaunay>;
+using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
+
+// Union-find over Delaunay cells (path halving), for the optimal alpha.
+struct Components {
+  std::vector<std::size_t> parent;
+  std::size_t count = 0;
+  explicit Components(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  std::size_t find(std::size_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void unite(std::size_t a, std::size_t b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[a] = b, --count;
+  }
+};
 
 // Coordinates are shifted to the centroid first: a crater a metre from the camera has millimetre features,
 // and tetrahedron volumes from differences of nearby large coordinates would lose digits.
@@ -86,21 +103,59 @@ AlphaShapeResult alphaShapeVolume(const std::vector<Eigen::Vector3d>& points, st
     r.alpha_m2 = alpha_m2.value_or(0.0);
     return r;
   }
-  AlphaShape as(pts.begin(), pts.end(), 0, AlphaShape::REGULARIZED);
-  const auto opt = as.find_optimal_alpha(1);
-  // find_optimal_alpha returns alpha_end() when no alpha in the spectrum qualifies (cannot happen for a
-  // non-coplanar set, whose largest alpha gives the convex hull); fall back to the largest then.
-  r.optimal_alpha_m2 = opt != as.alpha_end() ? CGAL::to_double(*opt) : CGAL::to_double(*std::prev(as.alpha_end()));
-  r.alpha_m2 = alpha_m2 ? *alpha_m2 : std::max(r.optimal_alpha_m2, min_alpha_m2);
-  as.set_alpha(r.alpha_m2);
-  double volume = 0.0;
-  for (auto c = as.finite_cells_begin(); c != as.finite_cells_end(); ++c) {
-    ++r.finite_cells;
-    if (as.classify(c) != AlphaShape::INTERIOR) continue;
-    ++r.interior_cells;
-    volume += std::abs(CGAL::volume(c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(),
-                                    c->vertex(3)->point()));
+  // The alpha complex of a REGULARIZED 3D alpha shape is the set of Delaunay cells whose circumscribing
+  // sphere has a squared radius <= alpha (a cell's alpha value is its squared circumradius), so its volume
+  // needs only the Delaunay triangulation: CGAL::Alpha_shape_3 also computes the alpha of every facet,
+  // edge and vertex (the full spectrum), which cost ~40 ms of the 50 ms here on 3000 points.
+  std::vector<std::pair<Point, std::size_t>> indexed;
+  indexed.reserve(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) indexed.emplace_back(pts[i], i);
+  Delaunay dt(indexed.begin(), indexed.end());
+  std::vector<Delaunay::Cell_handle> cells;
+  for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
+    c->info() = cells.size();
+    cells.push_back(c);
   }
+  r.finite_cells = cells.size();
+  std::vector<double> r2(cells.size()), vol(cells.size());
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const auto& c = cells[k];
+    const Point &p0 = c->vertex(0)->point(), &p1 = c->vertex(1)->point(), &p2 = c->vertex(2)->point(), &p3 = c->vertex(3)->point();
+    r2[k] = CGAL::to_double(CGAL::squared_radius(p0, p1, p2, p3));
+    vol[k] = std::abs(CGAL::to_double(CGAL::volume(p0, p1, p2, p3)));
+  }
+  // Optimal alpha (automatic mode): the smallest alpha whose cells form one facet-connected solid that
+  // touches every input point, found by adding cells in order of their alpha (Kruskal). This is CGAL's
+  // find_optimal_alpha(1) except that a point may not hang on by a lone edge or facet, so it is never smaller.
+  std::vector<std::size_t> order(cells.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return r2[a] < r2[b] || (r2[a] == r2[b] && a < b); });
+  Components comp(cells.size());
+  std::vector<char> added(cells.size(), 0), covered(pts.size(), 0);
+  std::size_t n_covered = 0;
+  const std::size_t n_vertices = dt.number_of_vertices();
+  r.optimal_alpha_m2 = order.empty() ? 0.0 : r2[order.back()];
+  for (const std::size_t k : order) {
+    added[k] = 1;
+    ++comp.count;
+    for (int f = 0; f < 4; ++f) {
+      const auto n = cells[k]->neighbor(f);
+      if (!dt.is_infinite(n) && added[n->info()]) comp.unite(k, n->info());
+      const std::size_t v = cells[k]->vertex(f)->info();
+      if (!covered[v]) covered[v] = 1, ++n_covered;
+    }
+    if (comp.count == 1 && n_covered == n_vertices) {
+      r.optimal_alpha_m2 = r2[k];
+      break;
+    }
+  }
+  r.alpha_m2 = alpha_m2 ? *alpha_m2 : std::max(r.optimal_alpha_m2, min_alpha_m2);
+  double volume = 0.0;
+  for (std::size_t k = 0; k < cells.size(); ++k)
+    if (r2[k] <= r.alpha_m2) {
+      volume += vol[k];
+      ++r.interior_cells;
+    }
   r.volume_m3 = volume;
   return r;
 }
