@@ -60,8 +60,8 @@ struct DiffParams {
   std::optional<double> alpha_m2;
   /// Hulls of regions with more points than this use a deterministic spatial subsample (speed bound). >= 100
   std::size_t max_hull_points = 20000;
-  /// The same for the alpha shape, whose CGAL construction (alpha spectrum of every simplex) costs ~15 us
-  /// per point here against ~1 us for the convex hull. >= 100
+  /// The same for the alpha shape, whose Delaunay triangulation and cell sort cost ~5 us per point here
+  /// against ~1 us for the convex hull. >= 100
   std::size_t max_alpha_points = 3000;
 
   /// Throws ParameterError naming `where` if a value is out of its domain.

@@ -1,7 +1,8 @@
 #pragma once
 // Volumes of point sets: the convex hull, and a concave hull as a 3D alpha shape (CGAL, kept out of this
-// header). The alpha-shape volume is the sum of the volumes of the Delaunay cells classified INTERIOR for
-// the chosen alpha, i.e. exactly the volume of the alpha solid (no surface reconstruction, no sampling).
+// header). The alpha-shape volume is the sum of the volumes of the Delaunay cells whose squared circumradius
+// is at most alpha, i.e. the cells a REGULARIZED CGAL::Alpha_shape_3 classifies INTERIOR: exactly the volume
+// of the alpha solid (no surface reconstruction, no sampling), from the Delaunay triangulation alone.
 #include <cstddef>
 #include <optional>
 #include <vector>
@@ -20,8 +21,10 @@ ConvexHullResult convexHullVolume(const std::vector<Eigen::Vector3d>& points);
 struct AlphaShapeResult {
   double volume_m3 = 0.0;
   double alpha_m2 = 0.0;          ///< alpha used (squared radius)
-  double optimal_alpha_m2 = 0.0;  ///< CGAL's find_optimal_alpha(1): smallest alpha giving one solid
-  std::size_t interior_cells = 0;
+  /// Smallest alpha whose cells form one facet-connected solid touching every point (CGAL's
+  /// find_optimal_alpha(1), except that no point may hang on by a lone edge or facet: never smaller)
+  double optimal_alpha_m2 = 0.0;
+  std::size_t interior_cells = 0;  ///< finite Delaunay cells with squared circumradius <= alpha
   std::size_t finite_cells = 0;
   bool degenerate = false;        ///< fewer than 4 points, or all coplanar: the volume is 0
 };
