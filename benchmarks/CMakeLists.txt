@@ -5,3 +5,9 @@ add_executable(bench_change bench_change.cpp)
 target_include_directories(bench_change PRIVATE ${PROJECT_SOURCE_DIR}/tests/change)
 target_link_libraries(bench_change PRIVATE demoseg::core)
 demoseg_set_warnings(bench_change)
+
+# The paper's Table 1 / Fig. 9 (issue 4, item 6): the same code as `demoseg bench`.
+add_executable(bench_table1 bench_table1.cpp)
+target_link_libraries(bench_table1 PRIVATE demoseg::core)
+target_compile_definitions(bench_table1 PRIVATE DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+demoseg_set_warnings(bench_table1)
