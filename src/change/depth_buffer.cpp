@@ -53,7 +53,9 @@ bool DepthBuffer::fitPinhole(const Scan& scan) {
     for (int u = 0; u < scan.width; ++u) {
       const auto& p = scan.points[static_cast<std::size_t>(v) * scan.width + u];
       if (!finite(p) || !(p.z() > 0.0f)) continue;
-      if (std::abs(fx * p.x() / p.z() + cx - u) > 0.5 || std::abs(fy * p.y() / p.z() + cy - v) > 0.5) return false;
+      // |fx x/z + cx - u| > 0.5 without a division per pixel (z > 0).
+      const double z = p.z();
+      if (std::abs(fx * p.x() + (cx - u) * z) > 0.5 * z || std::abs(fy * p.y() + (cy - v) * z) > 0.5 * z) return false;
     }
   fx_ = static_cast<float>(fx), fy_ = static_cast<float>(fy), cx_ = static_cast<float>(cx), cy_ = static_cast<float>(cy);
   return true;

@@ -115,25 +115,26 @@ class TileMask {
  public:
   TileMask() = default;
   template <typename Fill>
-  TileMask(int width, int height, Fill&& fill) : w_(width), tw_((width + kTile - 1) / kTile), th_((height + kTile - 1) / kTile) {
+  TileMask(int width, int height, Fill&& fill, int dilate_tiles = 1)
+      : w_(width), tw_((width + kTile - 1) / kTile), th_((height + kTile - 1) / kTile) {
     std::vector<char> raw(static_cast<std::size_t>(tw_) * th_, 0);
     fill([&](int px) { raw[static_cast<std::size_t>((px / w_) / kTile * tw_ + (px % w_) / kTile)] = 1; });
     tiles_.assign(raw.size(), 0);
     for (int ty = 0; ty < th_; ++ty)
       for (int tx = 0; tx < tw_; ++tx)
         if (raw[static_cast<std::size_t>(ty * tw_ + tx)])
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
+          for (int dy = -dilate_tiles; dy <= dilate_tiles; ++dy)
+            for (int dx = -dilate_tiles; dx <= dilate_tiles; ++dx) {
               const int x = tx + dx, y = ty + dy;
               if (x >= 0 && y >= 0 && x < tw_ && y < th_) tiles_[static_cast<std::size_t>(y * tw_ + x)] = 1;
             }
   }
+  static constexpr int kTile = 16;
   bool near(int px) const {
     return tiles_.empty() || tiles_[static_cast<std::size_t>((px / w_) / kTile * tw_ + (px % w_) / kTile)];
   }
 
  private:
-  static constexpr int kTile = 16;
   int w_ = 1, tw_ = 0, th_ = 0;
   std::vector<char> tiles_;
 };
@@ -688,8 +689,27 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   std::vector<std::uint32_t> new_idx;
   std::vector<int> new_region;
   if (!R.regions.empty()) {
+    // Only after pixels near a region's own after pixels can see its new surface: a surface up to
+    // max_depth_m behind a region point appears displaced by the parallax of the cameras' baseline t,
+    // at most fx |t| (1/z - 1/(z + max_depth)) px, which the mask's dilation covers.
+    float z_min = std::numeric_limits<float>::max();
+    for (std::size_t i = 0; i < B.size(); ++i)
+      if (point_region[i] >= 0) z_min = std::min(z_min, (Ta_inv * B[i]).z());
+    const double baseline_m = (after.T_common_sensor.translation() - before.T_common_sensor.translation()).norm();
+    const double parallax_px =
+        z_min > 0 ? bufA.fx() * baseline_m * (1.0 / z_min - 1.0 / (z_min + P.max_depth_m)) : 1e9;
+    const int dilate = 1 + static_cast<int>(std::ceil(parallax_px / TileMask::kTile));
+    const TileMask near_region = bufA.organized() && parallax_px < 4.0 * bufA.width()
+                                     ? TileMask(bufA.width(), bufA.height(), [&](auto&& mark) {
+                                         for (std::size_t i = 0; i < B.size(); ++i)
+                                           if (point_region[i] >= 0) {
+                                             const int px = bufA.pixelOf(Ta_inv * B[i]);
+                                             if (px >= 0) mark(px);
+                                           }
+                                       }, dilate)
+                                     : TileMask();
     for (std::uint32_t j = 0; j < A.size(); ++j) {
-      if (!finite(A[j])) continue;
+      if (!near_region.near(static_cast<int>(j)) || !finite(A[j])) continue;
       int px;
       if (classify(Tb_inv * A[j], bufB, px) != Visibility::Hidden) continue;
       const std::int32_t ib = bufB.pointAt(px);
