@@ -591,6 +591,25 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     const double z = -plane_s[3] / den;
     return z > 0 ? z * z / (static_cast<double>(bufB.fx()) * bufB.fy() * std::abs(den)) : 0.0;
   };
+  // Orthogonal projection onto the plane of the surface patch a pixel off the plane sees: the patch is
+  // z^2 / (fx fy |m.d|) on a surface of normal m, and projects to |m.n| of that. m comes from the
+  // neighbours 2 px away (a brick's top face seen through an older hole above it has m.n ~ 0 and must not
+  // count, where its pixels' footprints on the plane would fill the rim cells: +8 % on such a brick). No
+  // neighbours, no area.
+  const Eigen::Vector3f n_f = wall.normal().cast<float>();
+  auto projectedFootprint = [&](int u, int v) {
+    if (u < 2 || v < 2 || u + 2 >= wB || v + 2 >= hB) return 0.0;
+    const auto at = [&](int uu, int vv) -> const Eigen::Vector3f& { return B[static_cast<std::size_t>(vv * wB + uu)]; };
+    const Eigen::Vector3f &l = at(u - 2, v), &r = at(u + 2, v), &t = at(u, v - 2), &b = at(u, v + 2);
+    if (!finite(l) || !finite(r) || !finite(t) || !finite(b)) return 0.0;
+    const Eigen::Vector3f m = (r - l).cross(b - t);
+    if (!(m.norm() > 0.0f)) return 0.0;
+    const Eigen::Vector3f mu = m.normalized();
+    const Eigen::Vector3f q = Tb_inv * at(u, v);
+    const Eigen::Vector3f mu_s = Tb_inv.linear() * mu;
+    const double cos_md = std::max(0.1, static_cast<double>(std::abs(mu_s.dot(q / q.z()))));
+    return static_cast<double>(q.z()) * q.z() / (static_cast<double>(bufB.fx()) * bufB.fy() * cos_md) * std::abs(mu.dot(n_f));
+  };
   // The plane cell where the ray of before pixel (u, v) meets the wall plane (kNone if none).
   auto rayCell = [&](int u, int v, Eigen::Vector3f& p) {
     return rayPoint(u, v, p) ? cells.find(pgrid.key(p)) : FlatIndex::kNone;
@@ -604,8 +623,9 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     ++cs[c].removed;
     cs[c].removed_w += weight[i];
     if (by_ray) {
-      const double a = weight[i] * footprint(static_cast<int>(i) % wB, static_cast<int>(i) / wB);
-      (on_plane(i) ? cs[c].removed_a : cs[c].removed_a_off) += a;
+      const int u = static_cast<int>(i) % wB, v = static_cast<int>(i) / wB;
+      if (on_plane(i)) cs[c].removed_a += weight[i] * footprint(u, v);
+      else cs[c].removed_a_off += weight[i] * projectedFootprint(u, v);
     }
     cs[c].removed_sum += static_cast<double>(weight[i]) * B[i].cast<double>();
     if (cs[c].region < 0) cs[c].region = point_region[i];
