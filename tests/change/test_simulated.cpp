@@ -71,10 +71,12 @@ TEST_CASE("mockup: each step's demolished area is within 5 % of the removed bric
   CHECK(rep.initial_wall_area_m2 > 0.2);  // the wall is 73.5 x 40.5 cm = 0.30 m^2, partly behind tubes
 }
 
-// data/mockup30 (seed 1, 29 steps): 26 of 29 steps are within 5 % and the median is 2.6 %, but steps 1,
-// 9 and 15 measure -5.6 %, -6.3 % and +8.3 % (docs/change.md, "Known gaps"; the cause is not established
-// yet). This test asserts what holds, so that a regression shows: the median within the 5 % target, no step
-// beyond 10 %, at most 4 steps beyond 5 %.
+// data/mockup30 (seed 1, 29 steps): 27 of 29 steps are within 5 % and the median is 2.3 %, but steps 1 and
+// 9 measure -5.6 % and -6.3 % (docs/change.md, "Known gaps"). Part of it is physics the depth test cannot
+// resolve: through a hole in course k the camera, above it, sees the lower brick's top face, which meets the
+// old front face at the hole's bottom edge and stays within the 6 mm tolerance of it for ~2 mm, i.e. "kept".
+// This test asserts what holds, so that a regression shows: the median within the 5 % target, no step
+// beyond 10 %, at most 3 steps beyond 5 %.
 TEST_CASE("mockup30: median area error within 5 %, no step beyond 10 %", "[change][sim]") {
   const std::string dir = std::string(DEMOSEG_SOURCE_DIR) + "/data/mockup30";
   const auto ds = io::Dataset::open(dir);
@@ -96,7 +98,7 @@ TEST_CASE("mockup30: median area error within 5 %, no step beyond 10 %", "[chang
   }
   REQUIRE(err.size() >= 25);
   CHECK(median(err) <= 0.05);
-  CHECK(beyond5 <= 4);
+  CHECK(beyond5 <= 3);
 }
 
 TEST_CASE("volume-pair: concave within 10 %, the best method within 5 %, convex at or above", "[change][sim]") {
