@@ -11,11 +11,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct TubeSpec {
-  bool vertical;
-  double along_min_m, along_max_m, across_m, radius_m;
-  Colour albedo;
-};
+using TubeSpec = WallTubeSpec;
 
 // Services left on the wall while it is dug around them: they stay, and the digging goes on behind them.
 const TubeSpec kTubes[] = {
@@ -72,16 +68,7 @@ ExcavationScenario::ExcavationScenario(std::uint64_t, Mode mode, const Excavatio
   wall_.albedo = {176, 170, 160};  // grey concrete
   wall_.id = 100;
   for (const TubeSpec& t : kTubes) {
-    Tube tube;
-    tube.id = 200 + static_cast<int>(tubes_.size());
-    tube.albedo = t.albedo;
-    const double mid = 0.5 * (t.along_min_m + t.along_max_m);
-    tube.cylinder.radius = t.radius_m;
-    tube.cylinder.length = t.along_max_m - t.along_min_m;
-    tube.cylinder.point = t.vertical ? Eigen::Vector3d(t.across_m, mid, -t.radius_m)
-                                     : Eigen::Vector3d(mid, t.across_m, -t.radius_m);
-    tube.cylinder.direction = t.vertical ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
-    tubes_.push_back(tube);
+    tubes_.push_back(tubeOnWall(t, 200 + static_cast<int>(tubes_.size())));
   }
   const auto room = [&](Eigen::Vector3d lo, Eigen::Vector3d hi, Colour c) {
     Box b;

@@ -342,4 +342,16 @@ bool Scene::trace(const Ray& ray, double t_min, double t_max, Hit* hit) const {
 template bool Scene::trace<false>(const Ray&, double, double, Hit*) const;
 template bool Scene::trace<true>(const Ray&, double, double, Hit*) const;
 
+Tube tubeOnWall(const WallTubeSpec& t, int id) {
+  Tube tube;
+  tube.id = id;
+  tube.albedo = t.albedo;
+  const double mid = 0.5 * (t.along_min_m + t.along_max_m);
+  tube.cylinder.radius = t.radius_m;
+  tube.cylinder.length = t.along_max_m - t.along_min_m;
+  tube.cylinder.point = t.vertical ? Eigen::Vector3d(t.across_m, mid, -t.radius_m) : Eigen::Vector3d(mid, t.across_m, -t.radius_m);
+  tube.cylinder.direction = t.vertical ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
+  return tube;
+}
+
 }  // namespace demoseg::sim

@@ -18,13 +18,7 @@ constexpr double kPushCountProbability[4] = {0.50, 0.30, 0.12, 0.08};
 
 double overlap(double a0, double a1, double b0, double b1) { return std::min(a1, b1) - std::max(a0, b0); }
 
-struct TubeSpec {
-  bool vertical;
-  double along_min_m, along_max_m;  // y range (vertical) or x range (horizontal), world
-  double across_m;                  // x (vertical) or y (horizontal), world
-  double radius_m;
-  Colour albedo;
-};
+using TubeSpec = WallTubeSpec;
 
 // The tubes of the mock-up, fixed onto the front face (axis one radius in front of it). Two vertical and two
 // horizontal, radii 1 to 2 cm (plastic and copper pipes); horizontal ones run along the middle of a course.
@@ -69,16 +63,7 @@ MockupScenario::MockupScenario(std::uint64_t seed, const MockupParams& p) : para
     }
   }
   for (const TubeSpec& t : kTubes) {
-    Tube tube;
-    tube.id = 200 + static_cast<int>(tubes_.size());
-    tube.albedo = t.albedo;
-    const double mid = 0.5 * (t.along_min_m + t.along_max_m);
-    tube.cylinder.radius = t.radius_m;
-    tube.cylinder.length = t.along_max_m - t.along_min_m;
-    tube.cylinder.point = t.vertical ? Eigen::Vector3d(t.across_m, mid, -t.radius_m)
-                                     : Eigen::Vector3d(mid, t.across_m, -t.radius_m);
-    tube.cylinder.direction = t.vertical ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
-    tubes_.push_back(tube);
+    tubes_.push_back(tubeOnWall(t, 200 + static_cast<int>(tubes_.size())));
     // A brick is held by the tube's clamps if the tube's footprint on the wall covers part of its face.
     const double fx0 = t.vertical ? t.across_m - t.radius_m : t.along_min_m;
     const double fx1 = t.vertical ? t.across_m + t.radius_m : t.along_max_m;

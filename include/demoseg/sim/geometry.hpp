@@ -45,6 +45,17 @@ struct Tube {
   int id = -1;
 };
 
+/// A straight tube fixed on the wall's front face z = 0 (its axis one radius in front of it), vertical or
+/// horizontal, as the scenarios lay out their services.
+struct WallTubeSpec {
+  bool vertical;
+  double along_min_m, along_max_m;  ///< y range (vertical) or x range (horizontal), world
+  double across_m;                  ///< x (vertical) or y (horizontal), world
+  double radius_m;
+  Colour albedo;
+};
+Tube tubeOnWall(const WallTubeSpec& spec, int id);
+
 /// A wall whose front face is z = z_front + h(x, y), h >= 0 being how deep the wall has been dug at (x, y).
 /// h is sampled on a regular grid and bilinearly interpolated between nodes; outside the grid h = 0. The
 /// rendered surface *is* this bilinear surface, so the volume below it is known exactly (excavatedVolume()).
