@@ -30,6 +30,11 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/${_rel}")
 if(DEMOSEG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen stops trusting glibc's 16-byte malloc alignment under ASan and switches to its "handmade" aligned
+  # allocator, while Debian's PCL binaries were built with plain malloc: clouds allocated inside libpcl and
+  # freed in our code (or the reverse) then mismatch (found by ASan in PCL's NARF code). Keep the ABI of the
+  # libraries we link.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 configure_file(cmake/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/demoseg/version.hpp" @ONLY)
