@@ -33,6 +33,17 @@ const char* toString(HullMode mode) {
   return "?";
 }
 
+const char* toString(Relevel r) {
+  switch (r) {
+    case Relevel::Off: return "off";
+    case Relevel::Plane: return "plane";
+    case Relevel::Offset: return "offset";
+    case Relevel::TooSmall: return "ring_too_small";
+    case Relevel::Rejected: return "rejected";
+  }
+  return "?";
+}
+
 const char* toString(DiffResult::Status s) { return s == DiffResult::Status::Ok ? "ok" : "no_change"; }
 
 void DiffParams::validate(const std::string& where) const {
@@ -52,6 +63,8 @@ void DiffParams::validate(const std::string& where) const {
   if (!std::isfinite(projector_baseline_m)) fail("projector_baseline_m", projector_baseline_m, "must be finite (0 disables)");
   if (!(std::isfinite(max_fill_gap_m) && max_fill_gap_m >= 0)) fail("max_fill_gap_m", max_fill_gap_m, "must be >= 0 m");
   if (!(std::isfinite(cell_25d_m) && cell_25d_m > 0)) fail("cell_25d_m", cell_25d_m, "the 2.5D cell must be > 0 m");
+  if (min_relevel_cells < 3) fail("min_relevel_cells", min_relevel_cells, "must be >= 3 (a plane has 3 parameters)");
+  if (relevel_ring_cells < 1) fail("relevel_ring_cells", relevel_ring_cells, "must be >= 1 cell");
   if (alpha_m2 && !(std::isfinite(*alpha_m2) && *alpha_m2 > 0))
     fail("alpha_m2", *alpha_m2, "alpha is a squared radius and must be > 0 m^2 (leave it empty for automatic)");
   if (max_hull_points < 100) fail("max_hull_points", static_cast<double>(max_hull_points), "must be >= 100");
@@ -175,8 +188,68 @@ struct CellStat {
 struct Cell25 {
   double hb = 0, ha = 0;
   std::uint32_t nb = 0, na = 0;
+  std::uint32_t changed = 0;  // before points seen through or hidden in the after frame (not unchanged wall)
   int region = -1;
 };
+
+// Re-levelling of one region: the after heights are corrected by c(s, t) = a + b (s - s0) + c (t - t0) in
+// plane coordinates, fitted to the ring's height differences (before minus after, zero on intact wall).
+struct Level {
+  double a = 0, b = 0, c = 0, s0 = 0, t0 = 0;
+  double at(double s, double t) const { return a + b * (s - s0) + c * (t - t0); }
+};
+
+// Robust fit of `level` to ring samples (s, t, dh): a median offset, then least-squares planes (or offsets)
+// refitted twice without the samples beyond 3 robust sigmas (MAD) of the last fit. Returns the inliers.
+std::size_t fitLevel(const std::vector<Eigen::Vector3d>& ring, bool tilt, double s0, double t0, Level& level,
+                     double& rms) {
+  level = Level{};
+  level.s0 = s0, level.t0 = t0;
+  std::vector<double> res(ring.size());
+  auto medianOf = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  std::vector<double> dh(ring.size());
+  for (std::size_t k = 0; k < ring.size(); ++k) dh[k] = ring[k].z();
+  level.a = medianOf(dh);
+  std::size_t inliers = ring.size();
+  for (int pass = 0; pass < 3; ++pass) {
+    for (std::size_t k = 0; k < ring.size(); ++k) res[k] = std::abs(ring[k].z() - level.at(ring[k].x(), ring[k].y()));
+    const double sigma = 1.4826 * medianOf(res);
+    const double cut = std::max(3.0 * sigma, 1e-5);
+    Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
+    double sum = 0;
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < ring.size(); ++k) {
+      if (res[k] > cut) continue;
+      const Eigen::Vector3d x(1.0, ring[k].x() - s0, ring[k].y() - t0);
+      AtA += x * x.transpose();
+      Atb += x * ring[k].z();
+      sum += ring[k].z();
+      ++n;
+    }
+    if (n < 3) break;
+    inliers = n;
+    if (tilt) {
+      const Eigen::Vector3d sol = AtA.ldlt().solve(Atb);
+      if (!sol.allFinite()) tilt = false;
+      else level.a = sol[0], level.b = sol[1], level.c = sol[2];
+    }
+    if (!tilt) level.a = sum / static_cast<double>(n), level.b = level.c = 0;
+  }
+  double ss = 0;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < ring.size(); ++k) res[k] = ring[k].z() - level.at(ring[k].x(), ring[k].y());
+  std::vector<double> absres(res.size());
+  for (std::size_t k = 0; k < res.size(); ++k) absres[k] = std::abs(res[k]);
+  const double cut = std::max(3.0 * 1.4826 * medianOf(absres), 1e-5);
+  for (double r : res)
+    if (std::abs(r) <= cut) ss += r * r, ++n;
+  rms = n ? std::sqrt(ss / static_cast<double>(n)) : 0.0;
+  return inliers;
+}
 
 // Subsample for the hulls, when a region has more points than the cap: first point per cubic cell, doubling
 // the cell from a quarter voxel until the cap holds. First-in-order keeps it deterministic; a fine start cell
@@ -817,6 +890,8 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   // Each region's 2.5D cells (with the grown margin and the filled cells): heights before and after along
   // the normal, for the alpha shape.
   std::vector<std::unordered_map<std::uint64_t, std::pair<double, double>>> footprint25(R.regions.size());
+  std::vector<std::optional<std::pair<Level, Eigen::Vector3d>>> relevel_of(R.regions.size());
+  std::optional<PlaneBasis> relevel_basis;
   if (!R.regions.empty()) {
     const PlaneGrid g25(wall, P.cell_25d_m);
     FlatIndex c25(1024);
@@ -827,7 +902,7 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     for (std::size_t r = 0; r < R.regions.size(); ++r) {
       const double radius_m = std::sqrt(R.regions[r].area_m2 / M_PI);
       grow_layers[r] = std::max(2, static_cast<int>(0.5 * radius_m / P.cell_25d_m));
-      max_margin_m = std::max(max_margin_m, (grow_layers[r] + 1) * P.cell_25d_m);
+      max_margin_m = std::max(max_margin_m, (grow_layers[r] + 1 + (P.relevel ? P.relevel_ring_cells : 0)) * P.cell_25d_m);
       for (const auto* sheet : {&front_pts[r], &back_pts[r]})
         for (const auto& p : *sheet) {
           const Eigen::Vector2d st = g25.basis.coords(p.cast<double>());
@@ -868,13 +943,19 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
           auto& cell = cells25[cellOf(p)];
           if (cell.region < 0) cell.region = static_cast<int>(r);
         }
-    for (std::size_t i = 0; i < B.size(); ++i)
-      if ((status[i] == Visibility::Kept || status[i] == Visibility::SeenThrough) && !background[i] && inBox(B[i]) &&
-          !obstacle(B[i], Tb_inv)) {
-        const std::uint32_t c = cellOf(B[i]);
-        cells25[c].hb += wall.signedDistance(B[i].cast<double>());
-        ++cells25[c].nb;
-      }
+    // Before points the after frame sees through, sees something in front of, or (shadow inference) would
+    // have read: their cells are not unchanged wall, and cannot level the after surface.
+    for (std::size_t i = 0; i < B.size(); ++i) {
+      const bool height = status[i] == Visibility::Kept || status[i] == Visibility::SeenThrough;
+      const bool changed = status[i] != Visibility::Kept && (status[i] == Visibility::SeenThrough ||
+                                                             status[i] == Visibility::Hidden || weight[i] > 0.0f);
+      if (!(height || changed) || background[i] || !inBox(B[i]) || obstacle(B[i], Tb_inv)) continue;
+      const std::uint32_t c = cellOf(B[i]);
+      cells25[c].changed += changed;
+      if (!height) continue;
+      cells25[c].hb += wall.signedDistance(B[i].cast<double>());
+      ++cells25[c].nb;
+    }
     for (std::size_t j = 0; j < A.size(); ++j) {
       if (!finite(A[j]) || !inBox(A[j]) || obstacle(A[j], Ta_inv)) continue;
       const double h = wall.signedDistance(A[j].cast<double>());
@@ -883,7 +964,139 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
       cells25[c].ha += h;
       ++cells25[c].na;
     }
-    auto dhOf = [&](const Cell25& c) { return c.hb / c.nb - c.ha / c.na; };
+    const std::int64_t i_lo = static_cast<std::int64_t>(std::floor(lo.x() / P.cell_25d_m));
+    const std::int64_t i_hi = static_cast<std::int64_t>(std::floor(hi.x() / P.cell_25d_m));
+    const std::int64_t j_lo = static_cast<std::int64_t>(std::floor(lo.y() / P.cell_25d_m));
+    const std::int64_t j_hi = static_cast<std::int64_t>(std::floor(hi.y() / P.cell_25d_m));
+    auto cellCentre = [&](std::uint64_t key) {
+      std::int64_t i, j;
+      CellKey::unpack(key, i, j);
+      return Eigen::Vector2d((static_cast<double>(i) + 0.5) * P.cell_25d_m, (static_cast<double>(j) + 0.5) * P.cell_25d_m);
+    };
+    // Re-levelling. The relative pose of the two frames is registered, not known: the propagator's is off
+    // by up to ~1.5 mm along the view between excavation frames, and a wide dig ~1 cm deep is its area times
+    // its mean depth, so 1 mm along the normal is ~10 % of its volume. On intact wall the two surfaces must
+    // coincide, so a plane fitted to their height differences on a ring of unchanged cells around the region
+    // (outside the farthest its sub-threshold margin may grow, away from every other region, every before
+    // point there confirmed by the after surface) measures that error where the region is, and is removed
+    // from the after heights before differencing (offset and tilt: a rotation error tilts the difference).
+    std::vector<Level> level(R.regions.size());
+    std::vector<char> levelled(R.regions.size(), 0);
+    if (P.relevel) {
+      const std::int64_t ni = i_hi - i_lo + 1, nj = j_hi - j_lo + 1;
+      const std::size_t dense = static_cast<std::size_t>(ni * nj);
+      auto denseOf = [&](std::uint64_t key, std::size_t& d) {
+        std::int64_t i, j;
+        CellKey::unpack(key, i, j);
+        if (i < i_lo || i > i_hi || j < j_lo || j > j_hi) return false;
+        d = static_cast<std::size_t>((j - j_lo) * ni + (i - i_lo));
+        return true;
+      };
+      // 8-connected BFS from a region's cells to `depth` layers; calls visit(dense index, layer).
+      constexpr std::uint16_t kFar = std::numeric_limits<std::uint16_t>::max();
+      std::vector<std::uint16_t> dist(dense, kFar);
+      std::vector<std::vector<std::size_t>> seeds(R.regions.size());
+      for (std::uint32_t c = 0; c < cells25.size(); ++c) {
+        std::size_t d;
+        if (cells25[c].region >= 0 && denseOf(c25.key(c), d)) seeds[static_cast<std::size_t>(cells25[c].region)].push_back(d);
+      }
+      auto bfs = [&](std::size_t r, int depth, auto&& visit) {
+        std::vector<std::size_t> touched, layer_cells = seeds[r], next;
+        for (auto d : layer_cells)
+          if (dist[d] == kFar) dist[d] = 0, touched.push_back(d);
+        for (int layer = 1; layer <= depth && !layer_cells.empty(); ++layer) {
+          next.clear();
+          for (auto d : layer_cells) {
+            const std::int64_t i = static_cast<std::int64_t>(d) % ni, j = static_cast<std::int64_t>(d) / ni;
+            for (int dj = -1; dj <= 1; ++dj)
+              for (int di = -1; di <= 1; ++di) {
+                const std::int64_t x = i + di, y = j + dj;
+                if (x < 0 || y < 0 || x >= ni || y >= nj) continue;
+                const std::size_t e = static_cast<std::size_t>(y * ni + x);
+                if (dist[e] != kFar) continue;
+                dist[e] = static_cast<std::uint16_t>(layer);
+                touched.push_back(e);
+                next.push_back(e);
+                visit(e, layer);
+              }
+          }
+          layer_cells.swap(next);
+        }
+        for (auto d : touched) dist[d] = kFar;
+      };
+      // Cells any region's margin may reach are not intact wall for anyone's ring.
+      std::vector<char> near_region(dense, 0);
+      for (std::size_t r = 0; r < R.regions.size(); ++r) {
+        for (auto d : seeds[r]) near_region[d] = 1;
+        bfs(r, grow_layers[r] + 1, [&](std::size_t e, int) { near_region[e] = 1; });
+      }
+      for (std::size_t r = 0; r < R.regions.size(); ++r) {
+        auto& reg = R.regions[r];
+        if (seeds[r].empty()) {
+          reg.relevel = Relevel::TooSmall;
+          continue;
+        }
+        Eigen::Vector2d c0 = Eigen::Vector2d::Zero();
+        for (auto d : seeds[r])
+          c0 += Eigen::Vector2d((static_cast<double>(static_cast<std::int64_t>(d) % ni + i_lo) + 0.5) * P.cell_25d_m,
+                                (static_cast<double>(static_cast<std::int64_t>(d) / ni + j_lo) + 0.5) * P.cell_25d_m);
+        c0 /= static_cast<double>(seeds[r].size());
+        std::vector<Eigen::Vector3d> ring;
+        std::array<int, 8> sectors{};
+        bfs(r, grow_layers[r] + 1 + P.relevel_ring_cells, [&](std::size_t e, int) {
+          if (near_region[e]) return;
+          const std::int64_t i = static_cast<std::int64_t>(e) % ni + i_lo, j = static_cast<std::int64_t>(e) / ni + j_lo;
+          const std::uint32_t c = c25.find(CellKey::pack(i, j));
+          if (c == FlatIndex::kNone) return;
+          const Cell25& cell = cells25[c];
+          if (cell.nb < 2 || cell.na < 2 || cell.changed || cell.region >= 0) return;
+          const Eigen::Vector2d st = cellCentre(c25.key(c));
+          ring.emplace_back(st.x(), st.y(), cell.hb / cell.nb - cell.ha / cell.na);
+          const double ang = std::atan2(st.y() - c0.y(), st.x() - c0.x());
+          ++sectors[static_cast<std::size_t>(std::clamp(static_cast<int>(std::floor((ang + M_PI) / (M_PI / 4))), 0, 7))];
+        });
+        if (ring.size() < static_cast<std::size_t>(P.min_relevel_cells)) {
+          reg.relevel = Relevel::TooSmall;
+          reg.relevel_cells = ring.size();
+          continue;
+        }
+        // A tilt needs the ring around the region: at least 6 of 8 directions, each with a few cells.
+        const std::size_t per_sector = std::max<std::size_t>(3, ring.size() / 64);
+        int covered = 0;
+        for (int n : sectors) covered += static_cast<std::size_t>(n) >= per_sector;
+        const bool tilt = covered >= 6;
+        double rms = 0;
+        reg.relevel_cells = fitLevel(ring, tilt, c0.x(), c0.y(), level[r], rms);
+        reg.relevel_rms_m = rms;
+        reg.relevel_offset_m = level[r].a;
+        reg.relevel_tilt = std::hypot(level[r].b, level[r].c);
+        // The correction is a registration error, which the see-through test tolerates: one larger than its
+        // tolerance anywhere over the region means the ring is not intact wall (or the poses are lost).
+        double worst = 0;
+        for (auto d : seeds[r]) {
+          const double s = (static_cast<double>(static_cast<std::int64_t>(d) % ni + i_lo) + 0.5) * P.cell_25d_m;
+          const double tt = (static_cast<double>(static_cast<std::int64_t>(d) / ni + j_lo) + 0.5) * P.cell_25d_m;
+          worst = std::max(worst, std::abs(level[r].at(s, tt)));
+        }
+        const Eigen::Vector3f centre = g25.basis.point(c0.x(), c0.y()).cast<float>();
+        if (worst > tolerance((Tb_inv * centre).z())) {
+          reg.relevel = Relevel::Rejected;
+          continue;
+        }
+        reg.relevel = tilt ? Relevel::Plane : Relevel::Offset;
+        levelled[r] = 1;
+        relevel_of[r] = std::make_pair(level[r], g25.basis.normal);
+      }
+      relevel_basis = g25.basis;
+    }
+    // The after height of a cell as region r's re-levelling corrects it, and the height difference.
+    auto corrOf = [&](std::uint64_t key, int r) {
+      if (r < 0 || !levelled[static_cast<std::size_t>(r)]) return 0.0;
+      const Eigen::Vector2d st = cellCentre(key);
+      return level[static_cast<std::size_t>(r)].at(st.x(), st.y());
+    };
+    auto haOf = [&](std::uint32_t ci, int r) { return cells25[ci].ha / cells25[ci].na + corrOf(c25.key(ci), r); };
+    auto dhOf = [&](std::uint32_t ci, int r) { return cells25[ci].hb / cells25[ci].nb - haOf(ci, r); };
     // Ring growth, all regions in step (deterministic: region order, then ring order).
     std::vector<std::vector<std::uint32_t>> frontier(R.regions.size());
     for (std::uint32_t c = 0; c < cells25.size(); ++c)
@@ -908,7 +1121,7 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
         }
         double sum = 0, sum2 = 0;
         for (auto n : ring) {
-          const double dh = dhOf(cells25[n]);
+          const double dh = dhOf(n, static_cast<int>(r));
           sum += dh, sum2 += dh * dh;
         }
         const double k = static_cast<double>(ring.size());
@@ -930,10 +1143,6 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
       int n = 0, region = -1;
     };
     std::map<std::uint64_t, Fill> fill;  // ordered: deterministic
-    const std::int64_t i_lo = static_cast<std::int64_t>(std::floor(lo.x() / P.cell_25d_m));
-    const std::int64_t i_hi = static_cast<std::int64_t>(std::floor(hi.x() / P.cell_25d_m));
-    const std::int64_t j_lo = static_cast<std::int64_t>(std::floor(lo.y() / P.cell_25d_m));
-    const std::int64_t j_hi = static_cast<std::int64_t>(std::floor(hi.y() / P.cell_25d_m));
     const int max_gap = std::max(1, static_cast<int>(std::lround(P.max_fill_gap_m / P.cell_25d_m)));
     auto regionCell = [&](std::int64_t i, std::int64_t j) {
       const std::uint32_t c = c25.find(CellKey::pack(i, j));
@@ -959,20 +1168,22 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
               // Slopes (per cell) at the run's ends from the cells two beyond them (one if that has no data,
               // flat if neither): a crater's floor is curved, deepest where the tubes cross it, and a chord
               // across the occluded middle of d (1 - (r/R)^2)^2 misses ~10 % of the crater's volume.
-              auto slope = [&](std::int64_t at, int dir, const Cell25& end, bool before) {
+              // (After heights re-levelled by the end cell's region.)
+              auto slope = [&](std::int64_t at, int dir, std::uint32_t end, bool before) {
+                const int rg = cells25[end].region;
                 for (int k : {2, 1}) {
                   const std::int64_t o = at + dir * k;
                   const std::uint32_t n = c25.find(rows ? CellKey::pack(o, a) : CellKey::pack(a, o));
                   if (n == FlatIndex::kNone || !cells25[n].nb || !cells25[n].na) continue;
-                  const double h_end = before ? end.hb / end.nb : end.ha / end.na;
-                  const double h_n = before ? cells25[n].hb / cells25[n].nb : cells25[n].ha / cells25[n].na;
+                  const double h_end = before ? cells25[end].hb / cells25[end].nb : haOf(end, rg);
+                  const double h_n = before ? cells25[n].hb / cells25[n].nb : haOf(n, rg);
                   return dir * (h_n - h_end) / k;
                 }
                 return 0.0;
               };
               const double L = static_cast<double>(b - last_b);
-              const double sb0 = slope(last_b, -1, e0, true), sb1 = slope(b, 1, e1, true);
-              const double sa0 = slope(last_b, -1, e0, false), sa1 = slope(b, 1, e1, false);
+              const double sb0 = slope(last_b, -1, last, true), sb1 = slope(b, 1, c, true);
+              const double sa0 = slope(last_b, -1, last, false), sa1 = slope(b, 1, c, false);
               // Cubic Hermite between the ends (values and slopes).
               auto hermite = [&](double p0, double s0, double p1, double s1, double w) {
                 const double w2 = w * w, w3 = w2 * w;
@@ -982,7 +1193,7 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
                 const double w = static_cast<double>(k - last_b) / L;
                 auto& f = fill[rows ? CellKey::pack(k, a) : CellKey::pack(a, k)];
                 f.hb += hermite(e0.hb / e0.nb, sb0, e1.hb / e1.nb, sb1, w);
-                f.ha += hermite(e0.ha / e0.na, sa0, e1.ha / e1.na, sa1, w);
+                f.ha += hermite(haOf(last, e0.region), sa0, haOf(c, e1.region), sa1, w);
                 ++f.n;
                 if (f.region < 0) f.region = e0.region;
               }
@@ -1012,11 +1223,22 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     for (std::uint32_t ci = 0; ci < cells25.size(); ++ci) {
       const auto& c = cells25[ci];
       if (c.region < 0 || !c.nb || !c.na) continue;
-      const double dh = dhOf(c);
-      footprint25[static_cast<std::size_t>(c.region)][c25.key(ci)] = {c.hb / c.nb, c.ha / c.na};
+      const double dh = dhOf(ci, c.region);
+      footprint25[static_cast<std::size_t>(c.region)][c25.key(ci)] = {c.hb / c.nb, haOf(ci, c.region)};
       auto& reg = R.regions[static_cast<std::size_t>(c.region)];
       reg.volume_25d_m3 += a25 * dh;
       reg.max_depth_m = std::max(reg.max_depth_m, dh);
+    }
+  }
+  // The re-levelling moves the new (back) sheet as it moved the after heights, so that the hulls enclose
+  // the same solid as the 2.5D volume (the interpolated points already carry it).
+  for (std::size_t r = 0; r < R.regions.size(); ++r) {
+    if (!relevel_of[r]) continue;
+    const auto& L = relevel_of[r]->first;
+    const Eigen::Vector3f n = relevel_of[r]->second.cast<float>();
+    for (auto& p : back_pts[r]) {
+      const Eigen::Vector2d st = relevel_basis->coords(p.cast<double>());
+      p += static_cast<float>(L.at(st.x(), st.y())) * n;
     }
   }
   for (std::size_t r = 0; r < R.regions.size(); ++r) {

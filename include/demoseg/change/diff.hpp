@@ -60,6 +60,17 @@ struct DiffParams {
   /// across, plus their projector shadow and parallax) that is interpolated between region cells. >= 0
   double max_fill_gap_m = 0.06;
   double cell_25d_m = 0.005;      ///< raster cell of the 2.5D volume on the plane (5 mm: see docs/change.md). > 0
+  /// Re-levelling (docs/change.md): before differencing, the after heights of each region are corrected by a
+  /// plane (offset and tilt) fitted to the height differences on a ring of intact wall around it, which must
+  /// be zero. That cancels the relative registration error along the wall normal (the propagator's poses are
+  /// off by up to ~1.5 mm along the view between frames, ~10 % of a 1 cm deep dig's volume).
+  bool relevel = true;
+  /// Fewest unchanged ring cells (cell_25d_m, both frames read them, every before point there confirmed by
+  /// the after surface) a region's re-levelling needs; with fewer it is not re-levelled
+  /// (Region::relevel = TooSmall). With enough cells on one side only, only the offset is fitted. >= 3
+  int min_relevel_cells = 40;
+  /// Width of that ring in 2.5D cells, outside the farthest the sub-threshold margin may grow. >= 1
+  int relevel_ring_cells = 6;
   HullMode hull = HullMode::Both;
   /// Alpha (squared radius, m^2) of the concave hull; empty = automatic per region (docs/change.md). > 0
   std::optional<double> alpha_m2;
@@ -73,6 +84,16 @@ struct DiffParams {
   void validate(const std::string& where) const;
 };
 
+/// How a region's after heights were re-levelled against the intact wall around it (DiffParams::relevel).
+enum class Relevel {
+  Off,       ///< disabled by DiffParams::relevel
+  Plane,     ///< offset and tilt fitted on a ring that surrounds the region
+  Offset,    ///< offset only: the ring covers too few directions around the region to fix a tilt
+  TooSmall,  ///< fewer than DiffParams::min_relevel_cells unchanged ring cells: not re-levelled
+  Rejected   ///< the fitted correction exceeded the see-through tolerance (the ring is not intact): not applied
+};
+const char* toString(Relevel r);
+
 /// One demolished region (a cluster of demolished voxels).
 struct Region {
   double area_m2 = 0.0;                               ///< demolished area projected on the wall plane
@@ -85,6 +106,13 @@ struct Region {
   double volume_25d_m3 = 0.0;
   double alpha_m2 = 0.0;                              ///< alpha used for the concave hull (0 if not computed)
   double max_depth_m = 0.0;                           ///< deepest 2.5D cell of the region (m, along the normal)
+  Relevel relevel = Relevel::Off;                     ///< how its after heights were re-levelled
+  std::size_t relevel_cells = 0;                      ///< unchanged ring cells the re-levelling used (inliers)
+  /// The correction added to the after heights along the normal at the region's centroid (m; positive:
+  /// the after surface was registered too deep), and its slope across the plane (m per m, magnitude).
+  double relevel_offset_m = 0.0;
+  double relevel_tilt = 0.0;
+  double relevel_rms_m = 0.0;                         ///< RMS of the ring's residuals after the fit (m)
 };
 
 /// A wall-plane cell (voxel_m x voxel_m, in the plane basis of `PlaneBasis`) with its demolished fraction;

@@ -20,7 +20,13 @@ inline nlohmann::json changeJson(const change::DiffResult& r) {
                        {"volume_convex_m3", g.volume_convex_m3},
                        {"volume_concave_m3", g.volume_concave_m3},
                        {"volume_25d_m3", g.volume_25d_m3},
-                       {"alpha_m2", g.alpha_m2}});
+                       {"alpha_m2", g.alpha_m2},
+                       {"max_depth_m", g.max_depth_m},
+                       {"relevel", change::toString(g.relevel)},
+                       {"relevel_cells", g.relevel_cells},
+                       {"relevel_offset_m", g.relevel_offset_m},
+                       {"relevel_tilt", g.relevel_tilt},
+                       {"relevel_rms_m", g.relevel_rms_m}});
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& [k, v] : r.stages_ms) stages[k] = v;
   return {{"status", change::toString(r.status)},
