@@ -21,6 +21,22 @@ option(DEMOSEG_SANITIZE "Build everything with AddressSanitizer and UndefinedBeh
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(DemosegWarnings)
+
+# libFuzzer targets for the readers (tests/fuzz, docs/fuzzing.md). Effective with clang only: such a build
+# tree (build/fuzz, scripts/fuzz.sh) holds nothing but the fuzzers and the reader sources they compile, so
+# the PCL-heavy library is not built a second time. With any other compiler the option is ignored.
+option(DEMOSEG_BUILD_FUZZERS "Build only the libFuzzer targets of the readers (clang; tests/fuzz)" OFF)
+if(DEMOSEG_BUILD_FUZZERS)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    configure_file(cmake/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/demoseg/version.hpp" @ONLY)
+    enable_testing()
+    add_subdirectory(tests/fuzz)
+    return()
+  endif()
+  message(WARNING "demoseg: DEMOSEG_BUILD_FUZZERS needs clang (CC=clang CXX=clang++); ignored for "
+                  "${CMAKE_CXX_COMPILER_ID}")
+endif()
+
 include(DemosegDependencies)
 
 # Relocatable install: the tool finds libdemoseg_* next to it in ../lib.

@@ -8,6 +8,7 @@ add_executable(demoseg_tests
   test_trajectory.cpp
   test_dataset.cpp
   test_cloud_io.cpp
+  test_fuzz_regressions.cpp
 )
 target_link_libraries(demoseg_tests PRIVATE demoseg_test_main demoseg::core Catch2::Catch2)
 target_compile_definitions(demoseg_tests PRIVATE

@@ -4,6 +4,8 @@
 #include "demoseg/io/cloud_io.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -31,55 +33,128 @@ std::string lowerExtension(const std::string& path) {
   return e;
 }
 
-std::uint64_t toCount(const std::string& field, const std::string& where) {
+// A non-negative integer no larger than `max` (checked before any conversion: a cast of a huge or NaN double
+// to an integer is undefined behaviour).
+std::uint64_t toCount(const std::string& field, const std::string& where, double max = 4294967295.0) {
   const double v = parseDouble(field, where);
-  if (v < 0 || v != static_cast<double>(static_cast<std::uint64_t>(v)) || v > 1e10) {
-    throw IoError(where + ": '" + field + "' is not a valid count");
+  if (!(v >= 0 && v <= max) || v != std::floor(v)) {
+    throw IoError(where + ": '" + field + "' is not a valid count (an integer from 0 to " +
+                  std::to_string(static_cast<std::uint64_t>(max)) + ")");
   }
   return static_cast<std::uint64_t>(v);
 }
 
-// Validates a PCD file's header and that its body is as long as the header says.
+// a * b, or an IoError naming `what` if the product does not fit in 64 bits.
+std::uint64_t checkedMul(std::uint64_t a, std::uint64_t b, const std::string& what) {
+  if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a) throw IoError(what + " overflows");
+  return a * b;
+}
+
+// LZF (PCD binary_compressed) encodes at best 264 bytes in a 3-byte back-reference.
+constexpr std::uint64_t kLzfMaxRatio = 88;
+// Largest cloud demoseg reads: 2^28 points (a Kinect frame is 307200).
+constexpr double kMaxPoints = 268435456.0;
+
+// Validates a PCD file's header (the field declarations PCL's reader trusts) and that its body is as long as
+// the header says. PCL 1.13 dereferences a null pointer on a header without FIELDS, and its converter reads
+// past the data of a short body.
 void checkPcd(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   const std::uint64_t file_size = fs::file_size(path);
   std::string line;
+  std::vector<std::string> names, types;
   std::vector<std::uint64_t> sizes, counts;
   std::uint64_t points = 0, width = 0, height = 0;
-  bool have_points = false;
+  bool have_points = false, have_width = false, have_height = false, have_fields = false, have_sizes = false,
+       have_types = false, have_counts = false;
   std::string data;
   std::size_t line_no = 0;
+  auto once = [&](bool& seen, const std::string& key, const std::string& where) {
+    if (seen) throw IoError(where + ": PCD header has a second " + key + " line");
+    seen = true;
+  };
   while (std::getline(in, line)) {
     ++line_no;
     const std::string where = path + ":" + std::to_string(line_no);
     const auto f = splitFields(line);
     if (f.empty() || f[0][0] == '#') continue;
     const std::string& key = f[0];
-    if (key == "SIZE") for (std::size_t i = 1; i < f.size(); ++i) sizes.push_back(toCount(f[i], where));
-    else if (key == "COUNT") for (std::size_t i = 1; i < f.size(); ++i) counts.push_back(toCount(f[i], where));
-    else if (key == "WIDTH" && f.size() == 2) width = toCount(f[1], where);
-    else if (key == "HEIGHT" && f.size() == 2) height = toCount(f[1], where);
-    else if (key == "POINTS" && f.size() == 2) { points = toCount(f[1], where); have_points = true; }
-    else if (key == "DATA") {
+    if (key == "FIELDS") {
+      once(have_fields, key, where);
+      names.assign(f.begin() + 1, f.end());
+    } else if (key == "SIZE") {
+      once(have_sizes, key, where);
+      for (std::size_t i = 1; i < f.size(); ++i) {
+        sizes.push_back(toCount(f[i], where, 8));
+        if (sizes.back() != 1 && sizes.back() != 2 && sizes.back() != 4 && sizes.back() != 8)
+          throw IoError(where + ": PCD SIZE '" + f[i] + "' is not 1, 2, 4 or 8 bytes");
+      }
+    } else if (key == "TYPE") {
+      once(have_types, key, where);
+      for (std::size_t i = 1; i < f.size(); ++i) {
+        if (f[i] != "I" && f[i] != "U" && f[i] != "F") throw IoError(where + ": PCD TYPE '" + f[i] + "' is not I, U or F");
+        types.push_back(f[i]);
+      }
+    } else if (key == "COUNT") {
+      once(have_counts, key, where);
+      for (std::size_t i = 1; i < f.size(); ++i) {
+        counts.push_back(toCount(f[i], where, 65536));
+        if (counts.back() == 0) throw IoError(where + ": PCD COUNT must be at least 1");
+      }
+    } else if (key == "WIDTH") {
+      once(have_width, key, where);
+      if (f.size() != 2) throw IoError(where + ": WIDTH needs one value");
+      width = toCount(f[1], where, kMaxPoints);
+    } else if (key == "HEIGHT") {
+      once(have_height, key, where);
+      if (f.size() != 2) throw IoError(where + ": HEIGHT needs one value");
+      height = toCount(f[1], where, kMaxPoints);
+    } else if (key == "POINTS") {
+      once(have_points, key, where);
+      if (f.size() != 2) throw IoError(where + ": POINTS needs one value");
+      points = toCount(f[1], where, kMaxPoints);
+    } else if (key == "DATA") {
       if (f.size() != 2) throw IoError(where + ": DATA needs one of ascii, binary, binary_compressed");
       data = f[1];
       break;
+    } else if (key == "COLUMNS") {  // PCD 0.6's name of FIELDS, which PCL still reads
+      once(have_fields, key, where);
+      names.assign(f.begin() + 1, f.end());
+    } else if (key != "VERSION" && key != "VIEWPOINT") {
+      if (!have_fields && !have_sizes && !have_types && !have_width && !have_height && !have_points) {
+        throw IoError(where + ": not a PCD file (a PCD header has VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, "
+                              "VIEWPOINT, POINTS and DATA lines; this line starts with '" + key + "')");
+      }
+      throw IoError(where + ": unknown PCD header line '" + key + "'");
     }
   }
   if (data.empty()) throw IoError(path + ": not a PCD file, or its header is truncated (no DATA line)");
-  if (sizes.empty()) throw IoError(path + ": PCD header has no SIZE line");
-  if (counts.empty()) counts.assign(sizes.size(), 1);
-  if (counts.size() != sizes.size()) throw IoError(path + ": PCD header SIZE and COUNT have different lengths");
-  if (!have_points) points = width * height;
-  if (width * height != points) {
+  if (!have_fields || names.empty()) throw IoError(path + ": PCD header has no FIELDS line (or it names no field)");
+  if (!have_sizes) throw IoError(path + ": PCD header has no SIZE line");
+  if (!have_types) throw IoError(path + ": PCD header has no TYPE line");
+  if (!have_width || !have_height) throw IoError(path + ": PCD header needs WIDTH and HEIGHT lines");
+  if (!have_counts) counts.assign(names.size(), 1);
+  if (sizes.size() != names.size() || types.size() != names.size() || counts.size() != names.size()) {
+    throw IoError(path + ": PCD header declares " + std::to_string(names.size()) + " FIELDS but " +
+                  std::to_string(sizes.size()) + " SIZE, " + std::to_string(types.size()) + " TYPE and " +
+                  std::to_string(counts.size()) + " COUNT values");
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (types[i] == "F" && sizes[i] != 4 && sizes[i] != 8)
+      throw IoError(path + ": PCD field '" + names[i] + "' is a float of " + std::to_string(sizes[i]) + " bytes (4 or 8)");
+  }
+  if (!have_points) throw IoError(path + ": PCD header has no POINTS line (PCL requires it)");
+  const std::uint64_t wh = checkedMul(width, height, path + ": PCD WIDTH x HEIGHT");
+  if (wh != points) {
     throw IoError(path + ": PCD header WIDTH x HEIGHT (" + std::to_string(width) + "x" + std::to_string(height) +
                   ") differs from POINTS " + std::to_string(points));
   }
   std::uint64_t point_bytes = 0;
   for (std::size_t i = 0; i < sizes.size(); ++i) point_bytes += sizes[i] * counts[i];
+  if (point_bytes > 0xffffffffull) throw IoError(path + ": PCD point of " + std::to_string(point_bytes) + " bytes is too large");
+  const std::uint64_t need = checkedMul(points, point_bytes, path + ": PCD data size");
   const std::uint64_t header_end = static_cast<std::uint64_t>(in.tellg());
   if (data == "binary") {
-    const std::uint64_t need = points * point_bytes;
     if (file_size < header_end + need) {
       throw IoError(path + ": truncated PCD: " + std::to_string(points) + " points need " + std::to_string(need) +
                     " bytes of data, the file has " + std::to_string(file_size - header_end));
@@ -88,18 +163,30 @@ void checkPcd(const std::string& path) {
     std::uint32_t sz[2] = {0, 0};
     in.read(reinterpret_cast<char*>(sz), sizeof(sz));
     if (!in) throw IoError(path + ": truncated PCD: binary_compressed data has no size words");
-    if (sz[1] != points * point_bytes) {
+    if (sz[1] != need) {
       throw IoError(path + ": corrupt PCD: uncompressed size " + std::to_string(sz[1]) + " differs from the " +
-                    std::to_string(points * point_bytes) + " bytes the header declares");
+                    std::to_string(need) + " bytes the header declares");
     }
     if (file_size < header_end + 8 + sz[0]) {
       throw IoError(path + ": truncated PCD: compressed data is " + std::to_string(sz[0]) + " bytes, the file has " +
                     std::to_string(file_size - header_end - 8));
     }
+    if (need > 0 && (sz[0] == 0 || sz[1] > kLzfMaxRatio * static_cast<std::uint64_t>(sz[0]))) {
+      throw IoError(path + ": corrupt PCD: " + std::to_string(sz[0]) + " compressed bytes cannot hold " +
+                    std::to_string(sz[1]) + " (LZF compresses at most " + std::to_string(kLzfMaxRatio) + ":1)");
+    }
   } else if (data == "ascii") {
     std::uint64_t rows = 0;
-    while (std::getline(in, line)) {
-      if (!splitFields(line).empty()) ++rows;
+    std::uint64_t values = 0;
+    for (std::size_t i = 0; i < counts.size(); ++i) values += counts[i];
+    while (rows < points && std::getline(in, line)) {
+      const auto fields = splitFields(line);
+      if (fields.empty()) continue;
+      ++rows;
+      if (fields.size() != values) {
+        throw IoError(path + ": PCD ascii point " + std::to_string(rows - 1) + " has " + std::to_string(fields.size()) +
+                      " values, the header declares " + std::to_string(values));
+      }
     }
     if (rows < points) {
       throw IoError(path + ": truncated PCD: header declares " + std::to_string(points) + " points, the file has " +
@@ -168,6 +255,33 @@ void checkPly(const std::string& path) {
   }
 }
 
+// What pcl::fromPCLPointCloud2 trusts in the blob PCL's reader returns: every field inside the point, every
+// row inside the data. Checked so that a file PCL parsed into an inconsistent blob fails here with a message
+// rather than by reading out of bounds in the conversion.
+void checkBlob(const pcl::PCLPointCloud2& blob, const std::string& path) {
+  const std::uint64_t w = blob.width, h = blob.height, step = blob.point_step, row = blob.row_step;
+  for (const char* name : {"x", "y", "z"}) {
+    const int i = pcl::getFieldIndex(blob, name);
+    if (i < 0) throw IoError(path + ": the cloud has no '" + name + "' field");
+    const auto& f = blob.fields[static_cast<std::size_t>(i)];
+    if (f.datatype != pcl::PCLPointField::FLOAT32 || f.count != 1) {
+      throw IoError(path + ": the cloud's '" + name + "' field is not one 32-bit float (demoseg reads float x, y, z)");
+    }
+  }
+  for (const auto& f : blob.fields) {
+    const std::uint64_t bytes = static_cast<std::uint64_t>(pcl::getFieldSize(f.datatype)) * f.count;
+    if (bytes == 0 || static_cast<std::uint64_t>(f.offset) + bytes > step) {
+      throw IoError(path + ": field '" + f.name + "' (offset " + std::to_string(f.offset) + ", " + std::to_string(bytes) +
+                    " bytes) does not fit in a point of " + std::to_string(step) + " bytes");
+    }
+  }
+  if (w == 0 || h == 0) return;
+  if (row < w * step || blob.data.size() != h * row) {  // the single-copy path copies all of data
+    throw IoError(path + ": PCL returned " + std::to_string(blob.data.size()) + " bytes for " + std::to_string(w) +
+                  "x" + std::to_string(h) + " points of " + std::to_string(step) + " bytes (truncated or corrupt file)");
+  }
+}
+
 }  // namespace
 
 template <typename PointT>
@@ -199,10 +313,13 @@ typename pcl::PointCloud<PointT>::Ptr loadCloud(const std::string& path) {
   }
   pcl::console::setVerbosityLevel(verbosity);
   if (rc < 0) throw IoError(path + ": PCL could not parse the file (error " + std::to_string(rc) + ")");
-  for (const char* f : {"x", "y", "z"}) {
-    if (pcl::getFieldIndex(blob, f) < 0) throw IoError(path + ": the cloud has no '" + f + "' field");
-  }
+  checkBlob(blob, path);
   auto cloud = pcl::make_shared<pcl::PointCloud<PointT>>();
+  if (blob.width == 0 || blob.height == 0) {  // fromPCLPointCloud2 would take &cloud[0] of an empty cloud
+    cloud->width = blob.width;
+    cloud->height = blob.height;
+    return cloud;
+  }
   pcl::fromPCLPointCloud2(blob, *cloud);
   return cloud;
 }

@@ -130,6 +130,10 @@ CameraIntrinsics readCameraJson(const std::string& path) {
   CameraIntrinsics c;
   c.width = integer(j, "width", path);
   c.height = integer(j, "height", path);
+  if (static_cast<std::int64_t>(c.width) * c.height > (std::int64_t{1} << 26)) {
+    throw IoError(path + ": camera " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+                  " has more pixels than the 67108864 demoseg reads (corrupt file?)");
+  }
   c.fx = number(j, "fx", path);
   c.fy = number(j, "fy", path);
   c.cx = number(j, "cx", path);
@@ -174,6 +178,7 @@ SceneTruth parseSceneJson(const std::string& text, const std::string& where) {
     for (const json& o : j.at("obstacles")) {
       const std::string ow = where + ": obstacles[" + std::to_string(i++) + "]";
       if (!o.is_object()) throw IoError(ow + " must be an object");
+      if (o.contains("type") && !o.at("type").is_string()) throw IoError(ow + ": \"type\" must be a string");
       if (o.value("type", std::string()) != "cylinder") continue;  // other primitives: later modules
       Cylinder c;
       c.point = vec3(o, "point", ow);

@@ -5,6 +5,7 @@
 
 #include <png.h>
 
+#include <cctype>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
@@ -49,7 +50,11 @@ const char* colourName(int color_type) {
 }
 
 // Returns an empty string on success, otherwise the reason. `out` lives in the caller's frame.
-std::string decode(std::FILE* fp, Want want, Decoded* out) {
+// Largest image the readers decode (a 16-bit depth image of this many pixels is 128 MB): a 70-byte PNG can
+// declare 1000000 x 1000000 pixels, and the row buffers are sized from its header.
+constexpr std::uint64_t kMaxPixels = std::uint64_t{1} << 26;
+
+std::string decode(std::FILE* fp, Want want, PngExpect expect, Decoded* out) {
   ErrorText err;
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, onError, onWarning);
   if (!png) return "out of memory";
@@ -63,11 +68,29 @@ std::string decode(std::FILE* fp, Want want, Decoded* out) {
     return std::string("corrupt or truncated PNG (libpng: ") + err.msg + ")";
   }
   png_init_io(png, fp);
+  png_set_chunk_cache_max(png, 1000);  // a file of a million tiny sPLT/tEXt chunks is not an image
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  // The fuzz build only (tests/fuzz): mutated chunks keep their old CRCs, which would stop every input at the
+  // first chunk; libpng's own fuzzer does the same.
+  png_set_crc_action(png, PNG_CRC_QUIET_USE, PNG_CRC_QUIET_USE);
+#endif
   png_read_info(png, info);
   out->width = png_get_image_width(png, info);
   out->height = png_get_image_height(png, info);
   out->bit_depth = png_get_bit_depth(png, info);
   out->color_type = png_get_color_type(png, info);
+  // The size is checked before anything is allocated for the pixels.
+  if ((expect.width > 0 && out->width != static_cast<png_uint_32>(expect.width)) ||
+      (expect.height > 0 && out->height != static_cast<png_uint_32>(expect.height))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return "image is " + std::to_string(out->width) + "x" + std::to_string(out->height) + ", expected " +
+           std::to_string(expect.width) + "x" + std::to_string(expect.height);
+  }
+  if (static_cast<std::uint64_t>(out->width) * out->height > kMaxPixels) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return "image is " + std::to_string(out->width) + "x" + std::to_string(out->height) + ", more than the " +
+           std::to_string(kMaxPixels) + " pixels demoseg reads (corrupt header?)";
+  }
 
   const bool gray = out->color_type == PNG_COLOR_TYPE_GRAY;
   if (want == Want::Gray16 && !(gray && out->bit_depth == 16)) {
@@ -121,6 +144,31 @@ struct FileCloser {
 };
 using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 
+// libpng allocates an ancillary chunk's declared length before it reads the chunk (and neither
+// png_set_chunk_malloc_max nor the CRC stops it): a 69-byte file declaring a 1.9 GB sCAL chunk made it
+// allocate 1.9 GB (fuzz_png). So every chunk up to IEND must fit in the file before libpng sees it.
+void checkChunkLengths(std::FILE* fp, const std::string& path) {
+  if (std::fseek(fp, 0, SEEK_END) != 0) throw IoError(path + ": cannot seek");
+  const long size = std::ftell(fp);
+  long pos = 8;
+  while (pos + 8 <= size) {
+    unsigned char h[8];
+    if (std::fseek(fp, pos, SEEK_SET) != 0 || std::fread(h, 1, 8, fp) != 8) throw IoError(path + ": read error");
+    const std::uint64_t len = (std::uint64_t{h[0]} << 24) | (std::uint64_t{h[1]} << 16) | (std::uint64_t{h[2]} << 8) | h[3];
+    std::string type(reinterpret_cast<const char*>(h + 4), 4);
+    for (char& c : type) {
+      if (!std::isalpha(static_cast<unsigned char>(c))) c = '?';
+    }
+    if (static_cast<std::uint64_t>(pos) + 12 + len > static_cast<std::uint64_t>(size)) {
+      throw IoError(path + ": corrupt or truncated PNG: chunk '" + type + "' at byte " + std::to_string(pos) +
+                    " declares " + std::to_string(len) + " bytes, the file has " + std::to_string(size - pos - 12) +
+                    " left");
+    }
+    if (type == "IEND") return;
+    pos += static_cast<long>(12 + len);
+  }
+}
+
 Decoded readChecked(const std::string& path, Want want, PngExpect expect) {
   FilePtr fp(std::fopen(path.c_str(), "rb"));
   if (!fp) throw IoError(path + ": cannot open (" + std::strerror(errno) + ")");
@@ -128,15 +176,11 @@ Decoded readChecked(const std::string& path, Want want, PngExpect expect) {
   if (std::fread(sig, 1, 8, fp.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0) {
     throw IoError(path + ": not a PNG file (bad signature)");
   }
+  checkChunkLengths(fp.get(), path);
   std::rewind(fp.get());
   Decoded d;
-  const std::string why = decode(fp.get(), want, &d);
+  const std::string why = decode(fp.get(), want, expect, &d);
   if (!why.empty()) throw IoError(path + ": " + why);
-  if ((expect.width > 0 && static_cast<int>(d.width) != expect.width) ||
-      (expect.height > 0 && static_cast<int>(d.height) != expect.height)) {
-    throw IoError(path + ": image is " + std::to_string(d.width) + "x" + std::to_string(d.height) +
-                  ", expected " + std::to_string(expect.width) + "x" + std::to_string(expect.height));
-  }
   return d;
 }
 

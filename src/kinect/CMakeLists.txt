@@ -12,6 +12,7 @@ find_path(DEMOSEG_FAKENECT_DIR NAMES libfreenect.so.0.5 libfreenect.so
 add_library(demoseg_kinect
   calibration.cpp
   fakenect.cpp
+  fakenect_read.cpp
   grabber.cpp
   registration.cpp
 )

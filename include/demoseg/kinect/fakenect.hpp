@@ -11,6 +11,7 @@
 // those intervals. <timestamp> ("%u") is the device's frame timestamp.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "demoseg/io/dataset.hpp"
 #include "demoseg/kinect/calibration.hpp"
@@ -45,5 +46,38 @@ FakenectExportResult exportFakenect(const io::Dataset& ds, const std::string& fo
 
 /// fakenect's file names: "d-1000.533333-2000000.pgm" ("%c-%f-%u.<ext>", record.c's format).
 std::string fakenectFileName(char type, double seconds, std::uint32_t ticks);
+
+// ---- reading ------------------------------------------------------------------------------------------
+// libfreenect's fakenect trusts a recording completely: it exit()s the process on a file it cannot open or
+// read, copies a fixed 640x480 frame out of whatever the file holds (reading past a short file's end), skips
+// only the first header line, and sleeps for every gap between recorded times (a damaged time stalls the
+// replay for hours). checkFakenectRecording() validates a recording as fakenect will read it, so that a bad
+// one fails with a message instead (the tool calls it before replaying; docs/kinect.md).
+
+/// One line of INDEX.txt.
+struct FakenectEntry {
+  char type = 0;            ///< 'd' depth, 'r' RGB, 'a' accelerometer
+  double seconds = 0;       ///< host time of recording
+  std::uint32_t ticks = 0;  ///< the device's timestamp
+  std::string file;         ///< path of the listed file (folder / name)
+};
+
+/// The longest pause between two consecutive recorded times a recording may ask fakenect to sleep, seconds.
+constexpr double kFakenectMaxGapS = 60.0;
+
+/// Parses FOLDER/INDEX.txt: each line a plain file name (no directory part) "<t>-<seconds>-<ticks>.<ext>"
+/// with t in {d, r, a} and the extension that goes with it (pgm, ppm, dump), finite non-negative seconds that
+/// never decrease nor jump by more than kFakenectMaxGapS, and at least one depth line. Files are not opened.
+/// Throws IoError "FOLDER/INDEX.txt:LINE: problem".
+std::vector<FakenectEntry> readFakenectIndex(const std::string& folder);
+/// readFakenectIndex(), and every listed file checked: it exists, and a depth frame is exactly
+/// "P5 640 480 65535\n" + 640*480*2 bytes, an RGB frame "P6 640 480 255\n" + 640*480*3 bytes, an accelerometer
+/// dump kFakenectTiltStateBytes bytes. Throws IoError naming the file and the problem.
+std::vector<FakenectEntry> checkFakenectRecording(const std::string& folder);
+/// One depth frame file: 640*480 raw values (host order; the file is little-endian). Values above 2047 (not
+/// 11-bit) are an error. Throws IoError naming the file.
+std::vector<std::uint16_t> readFakenectDepth(const std::string& path);
+/// One RGB frame file: 640*480*3 bytes. Throws IoError naming the file.
+std::vector<std::uint8_t> readFakenectRgb(const std::string& path);
 
 }  // namespace demoseg::kinect

@@ -1,0 +1,144 @@
+// Regression tests for what the libFuzzer targets of tests/fuzz found (docs/fuzzing.md): each input is the
+// smallest form of a crashing, leaking or undefined-behaviour input, and each must now be a clear IoError
+// naming the file (or, where the file is legal, load without undefined behaviour).
+#include <catch2/catch.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <pcl/point_types.h>
+
+#include "demoseg/core/error.hpp"
+#include "demoseg/io/cloud_io.hpp"
+#include "demoseg/io/dataset.hpp"
+#include "demoseg/io/png.hpp"
+#include "test_support.hpp"
+
+using namespace demoseg;
+using Catch::Contains;
+
+namespace {
+const char* const kXyzHeader = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+}
+
+TEST_CASE("fuzz pcd: a header without FIELDS is rejected before PCL reads it", "[fuzz-regression][cloud_io]") {
+  // PCL 1.13's PCDReader::read dereferences a null pointer on this file (SEGV; fuzz_pcd, 23 of 42 crashes).
+  test::TempDir dir("fuzzpcd");
+  test::writeText(dir / "nofields.pcd", "DATA ascii\n");
+  REQUIRE_THROWS_AS(io::loadCloud<pcl::PointXYZ>(dir / "nofields.pcd"), IoError);
+  REQUIRE_THROWS_WITH(io::loadCloud<pcl::PointXYZ>(dir / "nofields.pcd"),
+                      Contains("nofields.pcd") && Contains("no FIELDS line"));
+  // The same with the other header lines present but FIELDS misspelt (the fuzzer's form of it).
+  test::writeText(dir / "misspelt.pcd", std::string("VERSION 0.7\nF7N.IELDS x y z\nSIZE 4 4 4\nTYPE F F F\n") +
+                                            "WIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n");
+  REQUIRE_THROWS_WITH(io::loadCloud<pcl::PointXYZ>(dir / "misspelt.pcd"),
+                      Contains("misspelt.pcd:2") && Contains("line starts with 'F7N.IELDS'"));
+}
+
+TEST_CASE("fuzz pcd: a count too large for an integer is an error, not undefined behaviour", "[fuzz-regression][cloud_io]") {
+  // toCount() cast 1e300 to std::uint64_t (UBSan: "outside the range of representable values").
+  test::TempDir dir("fuzzpcd");
+  for (const char* v : {"1e300", "nan", "-0.5", "4294967296", "inf"}) {
+    test::writeText(dir / "big.pcd", std::string(kXyzHeader) + "WIDTH " + v + "\nHEIGHT 1\nDATA ascii\n1 2 3\n");
+    REQUIRE_THROWS_WITH(io::loadCloud<pcl::PointXYZ>(dir / "big.pcd"), Contains("big.pcd:5") && Contains(v));
+  }
+}
+
+TEST_CASE("fuzz pcd/ply: a file of zero points loads as an empty cloud", "[fuzz-regression][cloud_io]") {
+  // pcl::fromPCLPointCloud2 took &cloud[0] of the empty cloud (UBSan: reference binding to null pointer).
+  test::TempDir dir("fuzzempty");
+  test::writeText(dir / "empty.pcd", std::string(kXyzHeader) + "WIDTH 0\nHEIGHT 1\nPOINTS 0\nDATA ascii\n");
+  test::writeText(dir / "empty.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
+                                     "property float y\nproperty float z\nend_header\n");
+  for (const char* name : {"empty.pcd", "empty.ply"}) {
+    INFO(name);
+    REQUIRE(io::loadCloud<pcl::PointXYZ>(dir / name)->empty());
+    REQUIRE(io::loadCloud<pcl::PointXYZRGB>(dir / name)->empty());
+  }
+}
+
+TEST_CASE("fuzz pcd: an ascii row with the wrong number of values is an error", "[fuzz-regression][cloud_io]") {
+  // PCL warns ("Possibly malformed PCD file") and returns success with the missing values as 0.
+  test::TempDir dir("fuzzrow");
+  test::writeText(dir / "short_row.pcd", std::string(kXyzHeader) + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4\n");
+  REQUIRE_THROWS_WITH(io::loadCloud<pcl::PointXYZ>(dir / "short_row.pcd"),
+                      Contains("short_row.pcd") && Contains("point 1 has 1 values, the header declares 3"));
+}
+
+TEST_CASE("fuzz pcd: field declarations PCL would trust are checked", "[fuzz-regression][cloud_io]") {
+  test::TempDir dir("fuzzfields");
+  auto load = [&](const std::string& text) {
+    test::writeText(dir / "f.pcd", text);
+    return io::loadCloud<pcl::PointXYZ>(dir / "f.pcd");
+  };
+  REQUIRE_THROWS_WITH(load("FIELDS x y z\nSIZE 4 4 3\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n"),
+                      Contains("SIZE '3' is not 1, 2, 4 or 8"));
+  REQUIRE_THROWS_WITH(load("FIELDS x y z\nSIZE 4 4 4\nTYPE F F Q\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n"),
+                      Contains("TYPE 'Q' is not I, U or F"));
+  REQUIRE_THROWS_WITH(load("FIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n"),
+                      Contains("3 FIELDS but 2 SIZE"));
+  REQUIRE_THROWS_WITH(load("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 0 1\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 3\n"),
+                      Contains("COUNT must be at least 1"));
+  REQUIRE_THROWS_WITH(load("FIELDS x y z\nSIZE 4 4 4\nTYPE I I I\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n"),
+                      Contains("'x' field is not one 32-bit float"));
+  // binary_compressed whose size words claim more than LZF can expand to (PCL would allocate it first).
+  std::string bc = std::string(kXyzHeader) + "WIDTH 100000000\nHEIGHT 1\nPOINTS 100000000\nDATA binary_compressed\n";
+  const std::uint32_t sizes[2] = {16, 1200000000u};
+  bc.append(reinterpret_cast<const char*>(sizes), sizeof sizes).append(16, '\0');
+  REQUIRE_THROWS_WITH(load(bc), Contains("16 compressed bytes cannot hold 1200000000"));
+}
+
+TEST_CASE("fuzz png: a header declaring a huge image is rejected before any allocation", "[fuzz-regression][png]") {
+  // 69 bytes, valid CRCs, IHDR 1000000 x 1000000 16-bit gray: the reader sized its row buffer from it
+  // (2 TB: std::bad_alloc, or ASan's allocation-size-too-big).
+  static const unsigned char kHuge[] = {
+      0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48, 0x44, 0x52, 0x00, 0x0f,
+      0x42, 0x40, 0x00, 0x0f, 0x42, 0x40, 0x10, 0x00, 0x00, 0x00, 0x00, 0x29, 0x96, 0xbb, 0xe2, 0x00, 0x00, 0x00,
+      0x0c, 0x49, 0x44, 0x41, 0x54, 0x78, 0x9c, 0x63, 0x60, 0xa0, 0x0c, 0x00, 0x00, 0x00, 0x40, 0x00, 0x01, 0xb7,
+      0x34, 0x7c, 0xef, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60, 0x82};
+  test::TempDir dir("fuzzpng");
+  test::writeText(dir / "huge.png", std::string(reinterpret_cast<const char*>(kHuge), sizeof kHuge));
+  REQUIRE_THROWS_WITH(io::readPng16(dir / "huge.png"),
+                      Contains("huge.png") && Contains("1000000x1000000, more than the 67108864 pixels"));
+  REQUIRE_THROWS_AS(io::readPngRgb(dir / "huge.png"), IoError);
+  // With an expected size the mismatch is reported from the header alone.
+  REQUIRE_THROWS_WITH(io::readPng16(dir / "huge.png", {640, 480}), Contains("1000000x1000000, expected 640x480"));
+}
+
+TEST_CASE("fuzz png: a chunk longer than the file is rejected before libpng allocates it", "[fuzz-regression][png]") {
+  // 69 bytes: IHDR 16x167 16-bit gray, then an sCAL chunk declaring 0x731cbe1e bytes. libpng allocated the
+  // declared 1.9 GB (fuzz_png: out-of-memory) before finding the file short.
+  static const unsigned char kBigChunk[] = {
+      0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48, 0x44, 0x52, 0x00, 0x00,
+      0x00, 0x10, 0x00, 0x00, 0x00, 0xa7, 0x10, 0x00, 0x00, 0x00, 0x00, 0x1e, 0x70, 0x48, 0x59, 0x73, 0x1c, 0xbe,
+      0x1e, 0x73, 0x43, 0x41, 0x4c, 0x00, 0x00, 0x00, 0x8d, 0x49, 0x44, 0xcc, 0x17, 0xa1, 0x43, 0x3a, 0x57, 0x56,
+      0xcc, 0x41, 0x5e, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xe9, 0x42, 0x60, 0x82};
+  test::TempDir dir("fuzzpng");
+  test::writeText(dir / "bigchunk.png", std::string(reinterpret_cast<const char*>(kBigChunk), sizeof kBigChunk));
+  for (int reader = 0; reader < 3; ++reader) {
+    INFO("reader " << reader);
+    auto read = [&] {
+      if (reader == 0) io::readPng16(dir / "bigchunk.png");
+      else if (reader == 1) io::readPngGray8(dir / "bigchunk.png");
+      else io::readPngRgb(dir / "bigchunk.png");
+    };
+    REQUIRE_THROWS_WITH(read(), Contains("bigchunk.png: corrupt or truncated PNG: chunk 'sCAL' at byte 33 declares "
+                                         "1931263518 bytes"));
+  }
+}
+
+TEST_CASE("fuzz scene_json: a non-string obstacle type is an IoError", "[fuzz-regression][dataset]") {
+  // nlohmann::json::value() threw json::type_error, which is no demoseg::Error: the tool reported an
+  // internal error instead of naming the file.
+  REQUIRE_THROWS_AS(io::parseSceneJson(R"({"obstacles":[{"type":5}]})", "scene.json"), IoError);
+  REQUIRE_THROWS_WITH(io::parseSceneJson(R"({"obstacles":[{"type":[]}]})", "scene.json"),
+                      Contains("scene.json: obstacles[0]: \"type\" must be a string"));
+}
+
+TEST_CASE("fuzz camera_json: a camera with more pixels than any reader allocates is an error", "[fuzz-regression][dataset]") {
+  test::TempDir dir("fuzzcam");
+  test::writeText(dir / "camera.json",
+                  R"({"width":100000,"height":100000,"fx":1,"fy":1,"cx":0,"cy":0,"depth_scale":1000})");
+  REQUIRE_THROWS_WITH(io::readCameraJson(dir / "camera.json"),
+                      Contains("camera.json") && Contains("100000x100000 has more pixels"));
+}
