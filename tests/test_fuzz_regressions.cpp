@@ -8,6 +8,7 @@
 
 #include <pcl/point_types.h>
 
+#include "demoseg/change/sequence.hpp"
 #include "demoseg/core/error.hpp"
 #include "demoseg/io/cloud_io.hpp"
 #include "demoseg/io/dataset.hpp"
@@ -141,4 +142,30 @@ TEST_CASE("fuzz camera_json: a camera with more pixels than any reader allocates
                   R"({"width":100000,"height":100000,"fx":1,"fy":1,"cx":0,"cy":0,"depth_scale":1000})");
   REQUIRE_THROWS_WITH(io::readCameraJson(dir / "camera.json"),
                       Contains("camera.json") && Contains("100000x100000 has more pixels"));
+}
+
+TEST_CASE("fuzz camera_json: a number beyond double's range is an IoError", "[fuzz-regression][dataset]") {
+  // nlohmann's parser throws json::out_of_range (406, "number overflow"), which parseJson did not catch:
+  // std::terminate in the fuzzer, an internal error in the tool (fuzz_camera_json, 16 crashes).
+  test::TempDir dir("fuzzcam");
+  test::writeText(dir / "camera.json", R"({"w]itdh":7771e30877738888c7ti)");
+  REQUIRE_THROWS_WITH(io::readCameraJson(dir / "camera.json"),
+                      Contains("camera.json: malformed JSON") && Contains("number overflow"));
+  REQUIRE_THROWS_AS(io::parseSceneJson(R"({"plane":[1e400,0,0,1]})", "scene.json"), IoError);
+}
+
+TEST_CASE("segment JSON (--poses): a frame index that is not a frame number is an IoError", "[fuzz-regression][change]") {
+  // Found reviewing the tool's JSON inputs beside the fuzz targets: {"index": -1} became 2^64-1 through
+  // get<size_t>, resize(k + 1) wrapped to 0, and the pose was written out of bounds (heap overflow); a huge
+  // index allocated that many poses.
+  test::TempDir dir("segjson");
+  const std::string pose = R"("pose":[0,0,0,0,0,0,1])";
+  for (const char* index : {"-1", "18446744073709551615", "1e12", "2.5", "\"3\""}) {
+    INFO(index);
+    test::writeText(dir / "seg.json", std::string(R"({"frames":[{"index":)") + index + "," + pose + "}]}");
+    REQUIRE_THROWS_WITH(change::readSegmentPoses(dir / "seg.json"),
+                        Contains("seg.json: frames[0].index") && Contains("is not a frame index"));
+  }
+  test::writeText(dir / "seg.json", std::string(R"({"frames":[{"index":2,)") + pose + "}]}");
+  REQUIRE(change::readSegmentPoses(dir / "seg.json").T_0_k.size() == 3);
 }

@@ -32,6 +32,11 @@ SequencePoses readSegmentPoses(const std::string& path) {
     const auto& f = j["frames"][n];
     const std::string where = path + ": frames[" + std::to_string(n) + "]";
     try {
+      // An index is a frame number: a negative, fractional or huge one (get<size_t> wraps -1 to 2^64-1, and
+      // resize(k + 1) then wrapped to 0 before the write at k) is an error naming it.
+      if (f.contains("index") && !(f.at("index").is_number_integer() && f.at("index").get<std::int64_t>() >= 0 &&
+                                   f.at("index").get<std::int64_t>() < 10000000))
+        throw IoError(where + ".index: " + f.at("index").dump() + " is not a frame index (0 ... 9999999)");
       const std::size_t k = f.contains("index") ? f.at("index").get<std::size_t>() : n;
       const auto v = f.at("pose").get<std::vector<double>>();
       if (v.size() != 7) throw IoError(where + ".pose: expected 7 numbers [tx,ty,tz,qx,qy,qz,qw], got " + std::to_string(v.size()));

@@ -42,6 +42,9 @@ json parseJson(const std::string& text, const std::string& where) {
     return json::parse(text);
   } catch (const json::parse_error& e) {
     throw IoError(where + ": malformed JSON at byte " + std::to_string(e.byte) + " (" + e.what() + ")");
+  } catch (const json::exception& e) {
+    // A number beyond double's range ("1e400") is json::out_of_range, not a parse_error (fuzz_camera_json).
+    throw IoError(where + ": malformed JSON (" + e.what() + ")");
   }
 }
 
