@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libpcl-dev libflann-dev liboctomap-dev libcgal-dev libgmp-dev libmpfr-dev
   libopenmpi-dev            # PCL 1.13's config pulls VTK, whose VTK::mpi target needs MPI::MPI_C
   libpng-dev nlohmann-json3-dev libcli11-dev catch2
+  libsndfile1-dev           # demoseg::hri: the acknowledgement tone as WAV (pkg-config sndfile)
   libompl-dev libode-dev    # demoseg::planning (OMPL 1.5; its CMake config links ODE by name)
   libfreenect-dev           # the optional Kinect adapter (DEMOSEG_WITH_KINECT); brings fakenect for its tests
 )

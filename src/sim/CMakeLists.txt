@@ -7,6 +7,7 @@ add_library(demoseg_sim
   robot.cpp
   mockup.cpp
   excavation.cpp
+  designation.cpp
   scenario.cpp
   simulate.cpp
   preview.cpp

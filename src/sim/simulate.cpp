@@ -7,6 +7,7 @@
 #include "demoseg/core/error.hpp"
 #include "demoseg/io/dataset.hpp"
 #include "demoseg/io/png.hpp"
+#include "demoseg/sim/designation.hpp"
 #include "demoseg/sim/scenario.hpp"
 
 namespace fs = std::filesystem;
@@ -68,6 +69,7 @@ SimulateResult simulate(const SimulateParams& p, const std::function<void(int)>&
   const auto t_start = std::chrono::steady_clock::now();
   const int n = p.frames.value_or(defaultFrames(p.scenario));
   prepareFolder(p);
+  if (p.scenario == "designation") return simulateDesignation(p, progress);  // static robot, 30 Hz spot frames
   auto scenario = makeScenario(p.scenario, p.seed);
   Rng plan = Rng::stream(p.seed, kPlanStream);
   Robot robot(scenario->robotParams(), scenario->startPose(), Rng::stream(p.seed, kRobotStream));

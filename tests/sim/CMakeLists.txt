@@ -26,7 +26,7 @@ function(sim_tool_failure name args rc err)
   set_tests_properties("sim: tool: ${name}" PROPERTIES LABELS "sim;tool")
 endfunction()
 sim_tool_failure("an unknown scenario is an error naming the known ones"
-                 "simulate;--scenario;castle;--out;${_scratch}/x" 1 "unknown scenario 'castle' (known: mockup, excavation, volume-pair)")
+                 "simulate;--scenario;castle;--out;${_scratch}/x" 1 "unknown scenario 'castle' (known: mockup, excavation, volume-pair, designation)")
 sim_tool_failure("zero frames is an error" "simulate;--frames;0;--out;${_scratch}/x" 1 "frames must be > 0, got 0")
 sim_tool_failure("negative frames is an error" "simulate;--frames;-3;--out;${_scratch}/x" 1 "frames must be > 0, got -3")
 sim_tool_failure("volume-pair needs exactly two frames" "simulate;--scenario;volume-pair;--frames;5;--out;${_scratch}/x" 1

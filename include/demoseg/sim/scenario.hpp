@@ -53,9 +53,9 @@ class Scenario {
   virtual std::string sceneJson(const SceneContext& context, const std::vector<StepRecord>& steps) const = 0;
 };
 
-/// "mockup", "excavation", "volume-pair".
+/// "mockup", "excavation", "volume-pair", "designation".
 std::vector<std::string> scenarioNames();
-/// Frames that `name` makes by default (mockup 30, excavation 12, volume-pair 2).
+/// Frames that `name` makes by default (mockup 30, excavation 12, volume-pair 2, designation 900 = 30 s).
 int defaultFrames(const std::string& name);
 /// Throws ParameterError for an unknown name, listing the known ones.
 std::unique_ptr<Scenario> makeScenario(const std::string& name, std::uint64_t seed);
