@@ -27,3 +27,8 @@ demoseg_set_warnings(bench_planning)
 add_executable(bench_sim_render bench_sim_render.cpp)
 target_link_libraries(bench_sim_render PRIVATE demoseg::sim)
 demoseg_set_warnings(bench_sim_render)
+
+# Laser designation (issue 8): tremor sweep, detection and false-spot rates, compositing frames/s.
+add_executable(bench_designation bench_designation.cpp)
+target_link_libraries(bench_designation PRIVATE demoseg::hri demoseg::sim)
+demoseg_set_warnings(bench_designation)
