@@ -10,9 +10,43 @@ add_test(NAME "tool: no subcommand is a usage error" COMMAND ${_tool})
 set_tests_properties("tool: no subcommand is a usage error" PROPERTIES LABELS tool WILL_FAIL TRUE)
 add_test(NAME "tool: info on a missing folder exits non-zero naming it"
          COMMAND ${CMAKE_COMMAND} -DCMD=${_tool} "-DARGS=info;/nonexistent/dataset"
-                 -DEXPECT_RC=1 "-DEXPECT_ERR=/nonexistent/dataset: no such file"
+                 -DEXPECT_RC=3 "-DEXPECT_ERR=/nonexistent/dataset: no such file"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
 set_tests_properties("tool: info on a missing folder exits non-zero naming it" PROPERTIES LABELS tool)
+
+# The exit-code table of docs/tool.md, walked row by row: each code provoked by a real bad invocation, with
+# the message naming the file or option and the cause (src/tools/demoseg/exit_codes.hpp). Not provoked here:
+# 1 (a demoseg::Error of no specific kind), 4 (demolish's incomplete task) and 70 (a bug).
+set(_bad ${CMAKE_CURRENT_BINARY_DIR}/tool-bad-inputs)
+file(MAKE_DIRECTORY ${_bad}/bad-camera/depth)
+file(WRITE ${_bad}/bad-camera/camera.json "{\"width\": 640, \"height\": 480, \"fx\": 1e400}")
+file(WRITE ${_bad}/bad.pcd "DATA ascii\n")
+function(demoseg_exit_code_test code name args err)
+  add_test(NAME "tool: exit ${code}: ${name}"
+           COMMAND ${CMAKE_COMMAND} -DCMD=${_tool} "-DARGS=${args}" -DEXPECT_RC=${code} "-DEXPECT_ERR=${err}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
+  set_tests_properties("tool: exit ${code}: ${name}" PROPERTIES LABELS "tool;exit-codes")
+endfunction()
+demoseg_exit_code_test(2 "no subcommand" "" "A subcommand is required")
+demoseg_exit_code_test(2 "an unknown option (CLI11 105)" "info;--bogus" "--bogus")
+demoseg_exit_code_test(2 "a missing required argument (CLI11 106)" "bench" "dataset is required")
+demoseg_exit_code_test(2 "a value outside its choices (CLI11 105)" "segment;${PROJECT_SOURCE_DIR}/data/mockup30;--variant;magic"
+                       "--variant: magic not in")
+demoseg_exit_code_test(2 "an option value out of its domain (ParameterError)" "simulate;--frames;0;--out;${_bad}/sim"
+                       "simulate: error: frames must be > 0, got 0")
+demoseg_exit_code_test(3 "a missing input" "info;/nonexistent/dataset" "/nonexistent/dataset: no such file")
+demoseg_exit_code_test(3 "a malformed camera.json" "info;${_bad}/bad-camera"
+                       "bad-camera/camera.json: malformed JSON")
+demoseg_exit_code_test(3 "a PCD file PCL would crash on" "info;${_bad}/bad.pcd" "bad.pcd: PCD header has no FIELDS line")
+demoseg_exit_code_test(5 "a cloud with no wall to start tracking from (DataError)"
+                       "segment;--cloud;${PROJECT_SOURCE_DIR}/tests/segmentation/noise_cloud.pcd" "no dominant plane")
+# A folder inside a regular file can never be created, even by root.
+demoseg_exit_code_test(7 "an output folder that cannot be created"
+                       "simulate;--frames;1;--out;${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt/out"
+                       "CMakeLists.txt/out: cannot create dataset folder")
+if(TARGET demoseg::kinect)
+  demoseg_exit_code_test(6 "no Kinect attached (DeviceError)" "segment;--kinect" "no Kinect found")
+endif()
 if(EXISTS "${PROJECT_SOURCE_DIR}/../shared/data/pcl-sac-plane/sac_plane_test.pcd")
   add_test(NAME "tool: info summarizes a real PCD"
            COMMAND ${_tool} info "${PROJECT_SOURCE_DIR}/../shared/data/pcl-sac-plane/sac_plane_test.pcd")

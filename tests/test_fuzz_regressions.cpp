@@ -36,6 +36,22 @@ TEST_CASE("fuzz pcd: a header without FIELDS is rejected before PCL reads it", "
                       Contains("misspelt.pcd:2") && Contains("line starts with 'F7N.IELDS'"));
 }
 
+TEST_CASE("fuzz pcd: a header line PCL does not recognise is rejected, whatever splits it", "[fuzz-regression][cloud_io]") {
+  // A line "," (or one of white space) before FIELDS ends PCL 1.13's header and it SEGVs as without FIELDS;
+  // demoseg's first check split on commas too and skipped the line as empty (fuzz_pcd, second run).
+  test::TempDir dir("fuzzpcd");
+  const std::string rest = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  test::writeText(dir / "comma.pcd", ",\n" + rest);
+  REQUIRE_THROWS_WITH(io::loadCloud<pcl::PointXYZ>(dir / "comma.pcd"),
+                      Contains("comma.pcd:1") && Contains("this line starts with ','"));
+  test::writeText(dir / "blank.pcd", " \t\n" + rest);
+  REQUIRE_THROWS_WITH(io::loadCloud<pcl::PointXYZ>(dir / "blank.pcd"),
+                      Contains("blank.pcd:1: blank PCD header line holding only white space"));
+  // Comments and empty lines are fine, as for PCL.
+  test::writeText(dir / "ok.pcd", "# a comment\n\n  # indented comment\n" + rest);
+  REQUIRE(io::loadCloud<pcl::PointXYZ>(dir / "ok.pcd")->size() == 1);
+}
+
 TEST_CASE("fuzz pcd: a count too large for an integer is an error, not undefined behaviour", "[fuzz-regression][cloud_io]") {
   // toCount() cast 1e300 to std::uint64_t (UBSan: "outside the range of representable values").
   test::TempDir dir("fuzzpcd");
@@ -87,6 +103,35 @@ TEST_CASE("fuzz pcd: field declarations PCL would trust are checked", "[fuzz-reg
   const std::uint32_t sizes[2] = {16, 1200000000u};
   bc.append(reinterpret_cast<const char*>(sizes), sizeof sizes).append(16, '\0');
   REQUIRE_THROWS_WITH(load(bc), Contains("16 compressed bytes cannot hold 1200000000"));
+}
+
+TEST_CASE("fuzz ply: header lines PCL's PLY parser half understands are rejected before it runs", "[fuzz-regression][cloud_io]") {
+  // PCL 1.13 (Debian's build keeps its asserts) abort()s in PLYReader::vertexScalarPropertyCallback ("Assertion
+  // `false' failed", ply_io.cpp:298) or vertexColorCallback on a vertex element with a mangled or stray line
+  // among its properties (fuzz_ply, 11 crashes); abort() cannot be caught, so the header is checked first.
+  test::TempDir dir("fuzzply");
+  const std::string head = "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\n";
+  const std::string data(12, '\0');
+  auto load = [&](const std::string& text) {
+    test::writeText(dir / "f.ply", text);
+    return io::loadCloud<pcl::PointXYZRGB>(dir / "f.ply");
+  };
+  REQUIRE_THROWS_WITH(load(head + "char green\nproperty float y\nproperty float z\nend_header\n" + data),
+                      Contains("f.ply:5: unknown PLY header line 'char'"));
+  REQUIRE_THROWS_WITH(load(head + "properti float y\nproperty float z\nend_header\n" + data),
+                      Contains("f.ply:5: unknown PLY header line 'properti'"));
+  REQUIRE_THROWS_WITH(load(head + "property float y\nproperty float z\nproperty float red\nend_header\n" + data + "1234"),
+                      Contains("vertex colour 'red' is float, expected uchar"));
+  REQUIRE_THROWS_WITH(load(head + "property float y\nproperty float y\nend_header\n" + data),
+                      Contains("a second PLY property 'y'"));
+  REQUIRE_THROWS_WITH(load(head + "property double y\nproperty float z\nend_header\n" + data + "1234"),
+                      Contains("PLY vertex 'y' is double"));
+  // The layout PCL writes (vertex, then an empty face list and its camera element) still loads.
+  pcl::PointCloud<pcl::PointXYZRGB> c;
+  c.push_back(pcl::PointXYZRGB(1.0f, 2.0f, 3.0f));
+  c.back().x = 0.5f;
+  io::saveCloud(dir / "ok.ply", c);
+  REQUIRE(io::loadCloud<pcl::PointXYZRGB>(dir / "ok.ply")->points.at(0).x == 0.5f);
 }
 
 TEST_CASE("fuzz png: a header declaring a huge image is rejected before any allocation", "[fuzz-regression][png]") {

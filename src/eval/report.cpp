@@ -189,17 +189,17 @@ void writeBenchJson(const std::string& path, const std::vector<VariantScore>& sc
   if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
   std::ofstream out(path, std::ios::trunc);
   out << j.dump(1) << "\n";
-  if (!out) throw IoError(path + ": cannot write");
+  if (!out) throw OutputError(path + ": cannot write");
 }
 
 void writeBenchReport(const std::string& folder, const std::vector<VariantScore>& scores, const std::string& dataset) {
   std::error_code ec;
   fs::create_directories(folder, ec);
-  if (ec) throw IoError(folder + ": cannot create the report folder (" + ec.message() + ")");
+  if (ec) throw OutputError(folder + ": cannot create the report folder (" + ec.message() + ")");
   writeBenchJson((fs::path(folder) / "bench.json").string(), scores, dataset);
   std::ofstream md((fs::path(folder) / "table1.md").string(), std::ios::trunc);
   md << table1Markdown(scores, dataset);
-  if (!md) throw IoError(folder + "/table1.md: cannot write");
+  if (!md) throw OutputError(folder + "/table1.md: cannot write");
 
   const VariantScore* refined = nullptr;
   const VariantScore* naive = nullptr;

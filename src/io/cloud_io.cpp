@@ -55,6 +55,24 @@ constexpr std::uint64_t kLzfMaxRatio = 88;
 // Largest cloud demoseg reads: 2^28 points (a Kinect frame is 307200).
 constexpr double kMaxPoints = 268435456.0;
 
+// A PCD header line as PCL 1.13's readHeader splits it: on spaces, tabs and carriage returns only (a comma is
+// part of a token), so that both readers see the same lines. A line it does not recognise ends PCL's header
+// (a "," line before FIELDS made it dereference a null pointer: fuzz_pcd).
+std::vector<std::string> pcdHeaderFields(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f') {
+      if (!cur.empty()) out.push_back(std::move(cur));
+      cur.clear();
+    } else {
+      cur.push_back(c);
+    }
+  }
+  if (!cur.empty()) out.push_back(std::move(cur));
+  return out;
+}
+
 // Validates a PCD file's header (the field declarations PCL's reader trusts) and that its body is as long as
 // the header says. PCL 1.13 dereferences a null pointer on a header without FIELDS, and its converter reads
 // past the data of a short body.
@@ -76,8 +94,12 @@ void checkPcd(const std::string& path) {
   while (std::getline(in, line)) {
     ++line_no;
     const std::string where = path + ":" + std::to_string(line_no);
-    const auto f = splitFields(line);
-    if (f.empty() || f[0][0] == '#') continue;
+    if (line.empty()) continue;
+    const auto f = pcdHeaderFields(line);
+    if (f.empty()) {
+      throw IoError(where + ": blank PCD header line holding only white space (PCL ends the header there)");
+    }
+    if (f[0][0] == '#') continue;
     const std::string& key = f[0];
     if (key == "FIELDS") {
       once(have_fields, key, where);
@@ -180,7 +202,7 @@ void checkPcd(const std::string& path) {
     std::uint64_t values = 0;
     for (std::size_t i = 0; i < counts.size(); ++i) values += counts[i];
     while (rows < points && std::getline(in, line)) {
-      const auto fields = splitFields(line);
+      const auto fields = pcdHeaderFields(line);
       if (fields.empty()) continue;
       ++rows;
       if (fields.size() != values) {
@@ -205,53 +227,129 @@ std::uint64_t plyTypeSize(const std::string& t) {
   return 0;
 }
 
-// Validates a PLY header and that the vertex data fits in the file.
+bool plyIntegerType(const std::string& t) { return plyTypeSize(t) != 0 && t.rfind("float", 0) != 0 && t != "double"; }
+
+// Validates a PLY header strictly and that the vertex data fits in the file. PCL 1.13's PLY parser asserts
+// (abort(), which nothing can catch) or reads garbage on header lines it half understands: a mangled property
+// line, a stray line between properties, a colour of an unexpected type (fuzz_ply). So only the layout PCL
+// handles is let through: "ply", one format line, comments, elements with scalar or list properties of known
+// types, end_header; the vertex element first, with float x, y, z, no list, and colours as uchar.
 void checkPly(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   const std::uint64_t file_size = fs::file_size(path);
   std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) throw IoError(path + ": not a PLY file (no 'ply' magic)");
-  std::string format, element;
-  std::uint64_t vertices = 0, vertex_bytes = 0;
-  bool vertex_first = false, seen_element = false, vertex_has_list = false, ended = false;
+  if (!std::getline(in, line) || (line != "ply" && line != "ply\r")) {
+    throw IoError(path + ": not a PLY file (the first line is not 'ply')");
+  }
+  std::string format;
+  struct Element {
+    std::string name;
+    std::uint64_t count = 0, bytes = 0;
+    bool has_list = false;
+    std::vector<std::string> names, types;
+  };
+  std::vector<Element> elements;
+  bool ended = false;
   std::size_t line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
     const std::string where = path + ":" + std::to_string(line_no);
-    const auto f = splitFields(line);
-    if (f.empty()) continue;
-    if (f[0] == "end_header") { ended = true; break; }
-    if (f[0] == "format" && f.size() >= 2) format = f[1];
-    else if (f[0] == "element" && f.size() == 3) {
-      element = f[1];
-      if (element == "vertex") { vertices = toCount(f[2], where); vertex_first = !seen_element; }
-      seen_element = true;
-    } else if (f[0] == "property" && element == "vertex") {
-      if (f.size() >= 2 && f[1] == "list") vertex_has_list = true;
-      else if (f.size() == 3) {
-        const std::uint64_t s = plyTypeSize(f[1]);
-        if (s == 0) throw IoError(where + ": unknown PLY property type '" + f[1] + "'");
-        vertex_bytes += s;
+    const auto f = pcdHeaderFields(line);
+    if (f.empty()) throw IoError(where + ": blank PLY header line");
+    const std::string& key = f[0];
+    if (key == "end_header" && f.size() == 1) {
+      ended = true;
+      break;
+    }
+    if (key == "comment" || key == "obj_info") continue;
+    if (key == "format") {
+      if (!format.empty()) throw IoError(where + ": a second PLY format line");
+      if (!elements.empty()) throw IoError(where + ": the PLY format line must come before the elements");
+      if (f.size() != 3 || (f[1] != "ascii" && f[1] != "binary_little_endian" && f[1] != "binary_big_endian") ||
+          f[2] != "1.0") {
+        throw IoError(where + ": PLY format must be 'format ascii|binary_little_endian|binary_big_endian 1.0'");
       }
+      format = f[1];
+    } else if (key == "element") {
+      if (f.size() != 3) throw IoError(where + ": PLY element line must be 'element NAME COUNT'");
+      for (const auto& e : elements) {
+        if (e.name == f[1]) throw IoError(where + ": a second PLY element '" + f[1] + "'");
+      }
+      Element e;
+      e.name = f[1];
+      e.count = toCount(f[2], where, kMaxPoints);
+      elements.push_back(e);
+    } else if (key == "property") {
+      if (elements.empty()) throw IoError(where + ": PLY property before any element");
+      Element& e = elements.back();
+      std::string name, type;
+      if (f.size() == 5 && f[1] == "list") {
+        if (!plyIntegerType(f[2]) || plyTypeSize(f[3]) == 0) {
+          throw IoError(where + ": PLY list property needs an integer count type and a known item type");
+        }
+        e.has_list = true;
+        name = f[4];
+        type = "list";
+      } else if (f.size() == 3) {
+        if (plyTypeSize(f[1]) == 0) throw IoError(where + ": unknown PLY property type '" + f[1] + "'");
+        e.bytes += plyTypeSize(f[1]);
+        name = f[2];
+        type = f[1];
+      } else {
+        throw IoError(where + ": PLY property line must be 'property TYPE NAME' or 'property list TYPE TYPE NAME'");
+      }
+      if (std::find(e.names.begin(), e.names.end(), name) != e.names.end()) {
+        throw IoError(where + ": a second PLY property '" + name + "' in element '" + e.name + "'");
+      }
+      e.names.push_back(name);
+      e.types.push_back(type);
+    } else {
+      throw IoError(where + ": unknown PLY header line '" + key + "'");
     }
   }
   if (!ended) throw IoError(path + ": PLY header is truncated (no end_header)");
   if (format.empty()) throw IoError(path + ": PLY header has no format line");
+  if (elements.empty() || elements.front().name != "vertex") {
+    throw IoError(path + ": the first PLY element must be 'vertex' (demoseg reads point clouds)");
+  }
+  const Element& v = elements.front();
+  if (v.has_list) throw IoError(path + ": PLY vertex element has a list property (not a point cloud)");
+  for (const char* axis : {"x", "y", "z"}) {
+    const auto it = std::find(v.names.begin(), v.names.end(), axis);
+    if (it == v.names.end()) throw IoError(path + ": the cloud has no '" + axis + "' field");
+    const std::string& t = v.types[static_cast<std::size_t>(it - v.names.begin())];
+    if (t != "float" && t != "float32") {
+      throw IoError(path + ": PLY vertex '" + axis + "' is " + t + ", demoseg reads float x, y, z");
+    }
+  }
+  for (std::size_t i = 0; i < v.names.size(); ++i) {
+    const std::string& n = v.names[i];
+    if ((n == "red" || n == "green" || n == "blue" || n == "alpha") && v.types[i] != "uchar" && v.types[i] != "uint8") {
+      throw IoError(path + ": PLY vertex colour '" + n + "' is " + v.types[i] + ", expected uchar");
+    }
+  }
   const std::uint64_t header_end = static_cast<std::uint64_t>(in.tellg());
-  if (!vertex_first || vertex_has_list) return;  // unusual layouts: leave the checks to PCL
   if (format == "ascii") {
     std::uint64_t rows = 0;
-    while (rows < vertices && std::getline(in, line)) {
-      if (!splitFields(line).empty()) ++rows;
+    while (rows < v.count && std::getline(in, line)) {
+      const auto fields = pcdHeaderFields(line);
+      if (fields.empty()) continue;
+      ++rows;
+      if (fields.size() != v.names.size()) {
+        throw IoError(path + ": PLY ascii vertex " + std::to_string(rows - 1) + " has " + std::to_string(fields.size()) +
+                      " values, the header declares " + std::to_string(v.names.size()));
+      }
     }
-    if (rows < vertices) {
-      throw IoError(path + ": truncated PLY: " + std::to_string(vertices) + " vertices declared, " +
+    if (rows < v.count) {
+      throw IoError(path + ": truncated PLY: " + std::to_string(v.count) + " vertices declared, " +
                     std::to_string(rows) + " present");
     }
-  } else if (file_size < header_end + vertices * vertex_bytes) {
-    throw IoError(path + ": truncated PLY: " + std::to_string(vertices) + " vertices need " +
-                  std::to_string(vertices * vertex_bytes) + " bytes, the file has " +
-                  std::to_string(file_size - header_end));
+  } else {
+    const std::uint64_t need = checkedMul(v.count, v.bytes, path + ": PLY vertex data size");
+    if (file_size < header_end + need) {
+      throw IoError(path + ": truncated PLY: " + std::to_string(v.count) + " vertices need " + std::to_string(need) +
+                    " bytes, the file has " + std::to_string(file_size - header_end));
+    }
   }
 }
 
@@ -331,7 +429,7 @@ void saveCloud(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
   if (ext == ".pcd") rc = pcl::io::savePCDFileBinary(path, cloud);
   else if (ext == ".ply") rc = pcl::io::savePLYFileBinary(path, cloud);
   else throw IoError(path + ": unknown point-cloud format '" + ext + "' (expected .pcd or .ply)");
-  if (rc < 0) throw IoError(path + ": cannot write point cloud");
+  if (rc < 0) throw OutputError(path + ": cannot write point cloud");
 }
 
 template pcl::PointCloud<pcl::PointXYZ>::Ptr loadCloud<pcl::PointXYZ>(const std::string&);

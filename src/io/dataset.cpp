@@ -350,12 +350,12 @@ DatasetWriter::DatasetWriter(const std::string& folder, const CameraIntrinsics& 
   std::error_code ec;
   for (const char* sub : {"depth", "rgb", "labels"}) {
     fs::create_directories(fs::path(folder) / sub, ec);
-    if (ec) throw IoError(folder + ": cannot create dataset folder (" + ec.message() + ")");
+    if (ec) throw OutputError(folder + ": cannot create dataset folder (" + ec.message() + ")");
   }
   const std::string cam = (fs::path(folder) / "camera.json").string();
   std::ofstream out(cam, std::ios::binary | std::ios::trunc);
   out << cameraToJson(camera_);
-  if (!out) throw IoError(cam + ": cannot write");
+  if (!out) throw OutputError(cam + ": cannot write");
 }
 
 DatasetWriter::~DatasetWriter() {
@@ -389,7 +389,7 @@ void DatasetWriter::writeScene(const std::string& json_text) {
   parseSceneJson(json_text, p);  // never write a scene.json our own reader would reject
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
   out << json_text;
-  if (!out) throw IoError(p + ": cannot write");
+  if (!out) throw OutputError(p + ": cannot write");
 }
 
 void DatasetWriter::finish() {

@@ -232,7 +232,7 @@ void writeChecked(const std::string& path, const Image<T>& img, int channels, in
                          " image as a " + std::to_string(channels) + "-channel PNG");
   }
   FilePtr fp(std::fopen(path.c_str(), "wb"));
-  if (!fp) throw IoError(path + ": cannot create (" + std::strerror(errno) + ")");
+  if (!fp) throw OutputError(path + ": cannot create (" + std::strerror(errno) + ")");
   std::vector<png_bytep> rows(img.height);
   const std::size_t stride = static_cast<std::size_t>(img.width) * channels;
   for (int y = 0; y < img.height; ++y) {
@@ -240,7 +240,7 @@ void writeChecked(const std::string& path, const Image<T>& img, int channels, in
   }
   const std::string why = encode(fp.get(), img.width, img.height, bit_depth, color_type, &rows);
   if (!why.empty()) throw IoError(path + ": " + why);
-  if (std::fflush(fp.get()) != 0) throw IoError(path + ": write failed (" + std::strerror(errno) + ")");
+  if (std::fflush(fp.get()) != 0) throw OutputError(path + ": write failed (" + std::strerror(errno) + ")");
 }
 
 }  // namespace

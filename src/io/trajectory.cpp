@@ -55,11 +55,11 @@ std::string formatTumLine(const StampedPose& p) {
 
 void writeTumTrajectory(const std::string& path, const std::vector<StampedPose>& poses) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw IoError(path + ": cannot create (" + std::strerror(errno) + ")");
+  if (!out) throw OutputError(path + ": cannot create (" + std::strerror(errno) + ")");
   out << "# timestamp tx ty tz qx qy qz qw\n";
   for (const auto& p : poses) out << formatTumLine(p) << '\n';
   out.flush();
-  if (!out) throw IoError(path + ": write failed");
+  if (!out) throw OutputError(path + ": write failed");
 }
 
 }  // namespace demoseg::io

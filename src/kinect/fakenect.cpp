@@ -16,7 +16,7 @@ void writeFile(const fs::path& path, const std::string& header, const void* data
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << header;
   out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
-  if (!out) throw IoError(path.string() + ": cannot write the fakenect file");
+  if (!out) throw OutputError(path.string() + ": cannot write the fakenect file");
 }
 
 }  // namespace
@@ -34,21 +34,21 @@ FakenectExportResult exportFakenect(const io::Dataset& ds, const std::string& fo
   if (!(p.fps > 0) || !(p.lead_in_s >= 0) || !(p.start_s > 0) || p.ticks_per_frame == 0)
     throw ParameterError("export-fakenect: fps, start time and tick step must be > 0 and the lead-in >= 0");
   if (ds.camera().width != kWidth || ds.camera().height != kHeight)
-    throw ParameterError(ds.folder() + ": fakenect replays 640x480 only, the dataset is " +
+    throw IoError(ds.folder() + ": fakenect replays 640x480 only, the dataset is " +
                          std::to_string(ds.camera().width) + "x" + std::to_string(ds.camera().height));
   const fs::path dir(folder);
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) throw IoError(folder + ": cannot create the recording folder");
+  if (ec || !fs::is_directory(dir)) throw OutputError(folder + ": cannot create the recording folder");
   if (fs::exists(dir / "INDEX.txt") && !overwrite)
-    throw IoError(folder + ": already holds a fakenect recording (INDEX.txt; pass --overwrite to replace it)");
+    throw OutputError(folder + ": already holds a fakenect recording (INDEX.txt; pass --overwrite to replace it)");
   // Replace a previous recording completely: fakenect only reads INDEX.txt, but stale frames would confuse.
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
     if (n.size() > 2 && (n[0] == 'd' || n[0] == 'r' || n[0] == 'a') && n[1] == '-') fs::remove(e.path());
   }
   std::ofstream index(dir / "INDEX.txt", std::ios::trunc);
-  if (!index) throw IoError((dir / "INDEX.txt").string() + ": cannot create");
+  if (!index) throw OutputError((dir / "INDEX.txt").string() + ": cannot create");
   const unsigned char tilt[kFakenectTiltStateBytes] = {};  // the dataset has no accelerometer: level, at rest
   const std::string a0 = fakenectFileName('a', p.start_s, 0), a1 = fakenectFileName('a', p.start_s + p.lead_in_s, 0);
   writeFile(dir / a0, "", tilt, sizeof tilt);
@@ -78,12 +78,12 @@ FakenectExportResult exportFakenect(const io::Dataset& ds, const std::string& fo
     res.duration_s = t - p.start_s;
   }
   index.close();
-  if (!index) throw IoError((dir / "INDEX.txt").string() + ": write failed");
+  if (!index) throw OutputError((dir / "INDEX.txt").string() + ": write failed");
   // Beside the recording (fakenect reads only what INDEX.txt lists): the depth camera and the odometry, so
   // that a replay can be segmented exactly like the dataset (`segment --kinect --camera --odometry`).
   std::ofstream cam(dir / "camera.json", std::ios::trunc);
   cam << io::cameraToJson(calib.depth) << "\n";
-  if (!cam) throw IoError((dir / "camera.json").string() + ": write failed");
+  if (!cam) throw OutputError((dir / "camera.json").string() + ": write failed");
   if (ds.hasOdometry()) {
     std::vector<io::StampedPose> odom;
     for (std::size_t k = 0; k < ds.size(); ++k) odom.push_back({ds.timestamp(k), ds.odometry(k)});

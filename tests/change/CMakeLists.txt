@@ -59,21 +59,21 @@ demoseg_change_tool_test("diff with --poses from demoseg segment uses the estima
   PRE ${_tool} segment ${_ds} --variant odom-refined --frames 5 --json ${_out}/seg5.json
   ARGS diff ${_ds}:3 ${_ds}:4 --poses ${_out}/seg5.json --json ${_out}/diff34_est.json
   OUT "diff: ok, area" "poses: segment json" "plane: segment json")
-demoseg_change_error_test("diff of a dataset folder without :INDEX names the fix" 1
+demoseg_change_error_test("diff of a dataset folder without :INDEX names the fix" 2
   "is a dataset folder; name a frame as" diff ${_ds} ${_ds}:1 --json ${_out}/x.json)
-demoseg_change_error_test("diff with --voxel 0 is a parameter error" 1
+demoseg_change_error_test("diff with --voxel 0 is a parameter error" 2
   "voxel_m = 0 is out of range" diff ${_ds}:0 ${_ds}:1 --json ${_out}/x.json --voxel 0)
-demoseg_change_error_test("diff with --alpha -1 is a parameter error" 1
+demoseg_change_error_test("diff with --alpha -1 is a parameter error" 2
   "alpha_m2 = -1 is out of range" diff ${_ds}:0 ${_ds}:1 --json ${_out}/x.json --alpha -1)
-demoseg_change_error_test("diff of two point-cloud files without --aligned refuses" 1
+demoseg_change_error_test("diff of two point-cloud files without --aligned refuses" 2
   "no transform between them" diff ${_out}/a.pcd ${_out}/b.pcd --json ${_out}/x.json)
-demoseg_change_error_test("diff of a frame the dataset does not have names it" 1
+demoseg_change_error_test("diff of a frame the dataset does not have names it" 2
   "frame 99 requested" diff ${_ds}:0 ${_ds}:99 --json ${_out}/x.json)
-demoseg_change_error_test("diff with an unknown hull mode lists the known ones" 1
+demoseg_change_error_test("diff with an unknown hull mode lists the known ones" 2
   "is not one of none, convex, concave, both" diff ${_ds}:0 ${_ds}:1 --json ${_out}/x.json --hull spherical)
-demoseg_change_error_test("progress of a missing folder names it" 1
+demoseg_change_error_test("progress of a missing folder names it" 3
   "/nonexistent/dataset: dataset folder does not exist" progress /nonexistent/dataset --json ${_out}/x.json)
-demoseg_change_error_test("progress with --voxel -1 is a parameter error" 1
+demoseg_change_error_test("progress with --voxel -1 is a parameter error" 2
   "voxel_m = -1 is out of range" progress ${_ds} --json ${_out}/x.json --voxel -1)
 
 set(_cmd $<TARGET_FILE:measure_demolition>)

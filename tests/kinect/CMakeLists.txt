@@ -84,18 +84,18 @@ set_tests_properties("kinect: tool: record --kinect records the fakenect replay 
 catch_discover_tests(demoseg_kinect_tests TEST_SPEC "[compare]" TEST_PREFIX "kinect: "
                      PROPERTIES LABELS kinect FIXTURES_REQUIRED kinect_outputs)
 
-add_test(NAME "kinect: tool: the end of a fakenect replay is reported as a stall, exit 1, valid JSON"
+add_test(NAME "kinect: tool: the end of a fakenect replay is reported as a stall, exit 6, valid JSON"
          COMMAND ${CMAKE_COMMAND} -DTOOL=${_tool} -DREC=${_rec} -DOUT=${_scratch}/stall.json
                  -DFAKENECT_DIR=${DEMOSEG_FAKENECT_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_stall.cmake)
-set_tests_properties("kinect: tool: the end of a fakenect replay is reported as a stall, exit 1, valid JSON" PROPERTIES
+set_tests_properties("kinect: tool: the end of a fakenect replay is reported as a stall, exit 6, valid JSON" PROPERTIES
                      LABELS "kinect;tool;fakenect" FIXTURES_REQUIRED kinect_rec TIMEOUT 300)
 
 # The real libfreenect with no Kinect attached (a CI machine): a clear message and a non-zero exit.
 foreach(cmd "segment;--kinect" "record;--kinect;--frames;1;--out;none")
   string(REPLACE ";" " " _name "${cmd}")
   string(REPLACE ";none" ";${_scratch}/none" cmd "${cmd}")
-  add_test(NAME "kinect: tool: ${_name} without a Kinect says so and exits 1"
-           COMMAND ${CMAKE_COMMAND} -DCMD=${_tool} "-DARGS=${cmd}" -DEXPECT_RC=1 "-DEXPECT_ERR=no Kinect found"
+  add_test(NAME "kinect: tool: ${_name} without a Kinect says so and exits 6"
+           COMMAND ${CMAKE_COMMAND} -DCMD=${_tool} "-DARGS=${cmd}" -DEXPECT_RC=6 "-DEXPECT_ERR=no Kinect found"
                    -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
-  set_tests_properties("kinect: tool: ${_name} without a Kinect says so and exits 1" PROPERTIES LABELS "kinect;tool")
+  set_tests_properties("kinect: tool: ${_name} without a Kinect says so and exits 6" PROPERTIES LABELS "kinect;tool")
 endforeach()

@@ -1,4 +1,4 @@
-# Runs the tool under fakenect until the recording ends: it must report the stall, exit 1, and leave the
+# Runs the tool under fakenect until the recording ends: it must report the stall, exit 6 (device, docs/tool.md), and leave the
 # JSON of every frame it segmented as a valid document. -DTOOL -DREC -DOUT -DFAKENECT_DIR
 set(ENV{FAKENECT_PATH} "${REC}")
 set(ENV{LD_LIBRARY_PATH} "${FAKENECT_DIR}")
@@ -6,8 +6,8 @@ file(REMOVE "${OUT}")
 execute_process(COMMAND ${TOOL} segment --kinect --timeout 0.5 --queue 64 --camera ${REC}/camera.json
                         --odometry ${REC}/odometry.txt --json ${OUT}
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
-if(NOT rc EQUAL 1)
-  message(FATAL_ERROR "expected exit code 1, got ${rc}\nstdout: ${out}\nstderr: ${err}")
+if(NOT rc EQUAL 6)
+  message(FATAL_ERROR "expected exit code 6, got ${rc}\nstdout: ${out}\nstderr: ${err}")
 endif()
 foreach(want "error: the Kinect stalled: no frame for 0.5 s after 30 frames")
   string(FIND "${err}" "${want}" pos)
@@ -24,4 +24,4 @@ string(JSON n ERROR_VARIABLE jerr LENGTH "${json}" frames)
 if(jerr OR NOT n EQUAL 30)
   message(FATAL_ERROR "${OUT}: expected valid JSON with 30 frames, got ${n} (${jerr})")
 endif()
-message(STATUS "ok: stall reported, exit 1, ${n} frames in valid JSON\n${err}")
+message(STATUS "ok: stall reported, exit 6, ${n} frames in valid JSON\n${err}")

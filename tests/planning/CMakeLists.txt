@@ -19,7 +19,7 @@ if(TARGET demoseg_tool)
   set_tests_properties("planning tool: demoseg bench --planning runs SBL and RRTConnect on the same queries"
                        PROPERTIES LABELS "planning;tool" PASS_REGULAR_EXPRESSION "RRTConnect.*bench --planning: 5 queries, SBL 5/5 solved")
   add_test(NAME "planning tool: demoseg bench without a dataset or --planning is a usage error"
-           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:demoseg_tool>" "-DARGS=bench" -DEXPECT_RC=106
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:demoseg_tool>" "-DARGS=bench" -DEXPECT_RC=2
                    "-DEXPECT_ERR=dataset is required" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
   set_tests_properties("planning tool: demoseg bench without a dataset or --planning is a usage error"
                        PROPERTIES LABELS "planning;tool")

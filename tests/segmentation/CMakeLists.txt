@@ -24,11 +24,11 @@ set_tests_properties("segmentation:tool: segment writes the contract JSON and on
                      PROPERTIES LABELS "segmentation;tool" TIMEOUT 600)
 add_test(NAME "segmentation:tool: an unknown variant is a usage error naming the choices"
          COMMAND ${CMAKE_COMMAND} -DCMD=${_tool} "-DARGS=segment;${PROJECT_SOURCE_DIR}/data/mockup30;--variant;magic"
-                 -DEXPECT_RC=105 "-DEXPECT_ERR=odom-refined" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+                 -DEXPECT_RC=2 "-DEXPECT_ERR=odom-refined" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
 set_tests_properties("segmentation:tool: an unknown variant is a usage error naming the choices" PROPERTIES LABELS "segmentation;tool")
 add_test(NAME "segmentation:tool: a cloud with no wall is an error, not a wrong plane"
          COMMAND ${CMAKE_COMMAND} -DCMD=${_tool} "-DARGS=segment;--cloud;${CMAKE_CURRENT_SOURCE_DIR}/noise_cloud.pcd"
-                 -DEXPECT_RC=1 "-DEXPECT_ERR=no dominant plane" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+                 -DEXPECT_RC=5 "-DEXPECT_ERR=no dominant plane" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
 set_tests_properties("segmentation:tool: a cloud with no wall is an error, not a wrong plane" PROPERTIES LABELS "segmentation;tool")
 if(TARGET segment_sequence)
   add_test(NAME "segmentation:example: segment_sequence runs on data/mockup30"

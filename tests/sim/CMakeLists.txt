@@ -16,7 +16,7 @@ target_compile_definitions(demoseg_sim_tests PRIVATE
 demoseg_set_warnings(demoseg_sim_tests)
 catch_discover_tests(demoseg_sim_tests TEST_PREFIX "sim: " PROPERTIES LABELS sim TIMEOUT 600)
 
-# The tool, as a user runs it: bad parameters are clear errors with exit code 1.
+# The tool, as a user runs it: bad parameters are clear errors with the exit codes of docs/tool.md.
 set(_tool $<TARGET_FILE:demoseg_tool>)
 set(_expect ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
 set(_scratch ${CMAKE_CURRENT_BINARY_DIR}/tool-scratch)
@@ -26,16 +26,16 @@ function(sim_tool_failure name args rc err)
   set_tests_properties("sim: tool: ${name}" PROPERTIES LABELS "sim;tool")
 endfunction()
 sim_tool_failure("an unknown scenario is an error naming the known ones"
-                 "simulate;--scenario;castle;--out;${_scratch}/x" 1 "unknown scenario 'castle' (known: mockup, excavation, volume-pair, designation)")
-sim_tool_failure("zero frames is an error" "simulate;--frames;0;--out;${_scratch}/x" 1 "frames must be > 0, got 0")
-sim_tool_failure("negative frames is an error" "simulate;--frames;-3;--out;${_scratch}/x" 1 "frames must be > 0, got -3")
-sim_tool_failure("volume-pair needs exactly two frames" "simulate;--scenario;volume-pair;--frames;5;--out;${_scratch}/x" 1
+                 "simulate;--scenario;castle;--out;${_scratch}/x" 2 "unknown scenario 'castle' (known: mockup, excavation, volume-pair, designation)")
+sim_tool_failure("zero frames is an error" "simulate;--frames;0;--out;${_scratch}/x" 2 "frames must be > 0, got 0")
+sim_tool_failure("negative frames is an error" "simulate;--frames;-3;--out;${_scratch}/x" 2 "frames must be > 0, got -3")
+sim_tool_failure("volume-pair needs exactly two frames" "simulate;--scenario;volume-pair;--frames;5;--out;${_scratch}/x" 2
                  "frames must be 2, got 5")
 # A folder inside a regular file can never be created, even by root.
 sim_tool_failure("an output folder that cannot be created is an error naming it"
-                 "simulate;--frames;1;--out;${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt/out" 1
+                 "simulate;--frames;1;--out;${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt/out" 7
                  "CMakeLists.txt/out: cannot create dataset folder")
-sim_tool_failure("a missing --out is a usage error" "simulate;--frames;1" 106 "--out is required")
+sim_tool_failure("a missing --out is a usage error" "simulate;--frames;1" 2 "--out is required")
 add_test(NAME "sim: tool: simulate writes a one-frame dataset that info reads back"
          COMMAND ${CMAKE_COMMAND} -E env ${_tool} simulate --frames 1 --out ${_scratch}/one --overwrite --quiet)
 set_tests_properties("sim: tool: simulate writes a one-frame dataset that info reads back" PROPERTIES LABELS "sim;tool"
@@ -43,6 +43,6 @@ set_tests_properties("sim: tool: simulate writes a one-frame dataset that info r
 add_test(NAME "sim: tool: info reads the simulated dataset" COMMAND ${_tool} info ${_scratch}/one)
 set_tests_properties("sim: tool: info reads the simulated dataset" PROPERTIES LABELS "sim;tool"
                      FIXTURES_REQUIRED sim_one PASS_REGULAR_EXPRESSION "scene.json yes")
-sim_tool_failure("an existing dataset is not overwritten without --overwrite" "simulate;--frames;1;--out;${_scratch}/one" 1
+sim_tool_failure("an existing dataset is not overwritten without --overwrite" "simulate;--frames;1;--out;${_scratch}/one" 3
                  "already holds a dataset (pass --overwrite to replace it)")
 set_tests_properties("sim: tool: an existing dataset is not overwritten without --overwrite" PROPERTIES FIXTURES_REQUIRED sim_one)

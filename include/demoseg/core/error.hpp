@@ -18,6 +18,13 @@ class IoError : public Error {
   using Error::Error;
 };
 
+/// An output file or folder could not be created or written (a kind of IoError, so existing handlers still
+/// catch it; the tool exits with its own status for it, docs/tool.md).
+class OutputError : public IoError {
+ public:
+  using IoError::IoError;
+};
+
 /// A parameter or an input value is out of its documented domain (programmer or configuration error).
 class ParameterError : public Error {
  public:
@@ -26,6 +33,12 @@ class ParameterError : public Error {
 
 /// The input data cannot support the requested computation (e.g. a first frame with no dominant plane).
 class DataError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// A sensor is absent or failed (no Kinect found, unplugged, USB error). The message says which.
+class DeviceError : public Error {
  public:
   using Error::Error;
 };

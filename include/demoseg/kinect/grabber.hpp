@@ -19,11 +19,9 @@
 
 namespace demoseg::kinect {
 
-/// No Kinect, or the device failed (unplugged, USB error). The message says which.
-class DeviceError : public Error {
- public:
-  using Error::Error;
-};
+/// No Kinect, or the device failed (unplugged, USB error). The message says which. (demoseg::DeviceError,
+/// core/error.hpp, so that code without the adapter can tell it apart.)
+using DeviceError = demoseg::DeviceError;
 
 struct GrabberParams {
   int device = 0;              ///< libfreenect device index

@@ -45,9 +45,9 @@ inline nlohmann::json changeJson(const change::DiffResult& r) {
 
 inline void writeJson(const std::string& path, const nlohmann::json& j) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw IoError(path + ": cannot write the JSON output");
+  if (!out) throw OutputError(path + ": cannot write the JSON output");
   out << j.dump(1) << "\n";
-  if (!out) throw IoError(path + ": write failed");
+  if (!out) throw OutputError(path + ": write failed");
 }
 
 }  // namespace demoseg::tool

@@ -33,7 +33,7 @@ int runPlanningBenchCommand(const PlanningBenchOptions& o, std::uint64_t seed, c
   std::cout << planning::planningBenchText(r);
   if (!json.empty()) {
     std::ofstream out(json);
-    if (!out) throw IoError(json + ": cannot write");
+    if (!out) throw OutputError(json + ": cannot write");
     out << planning::planningBenchJson(r, p) << "\n";
   }
   const auto& sbl = r.runs.front();

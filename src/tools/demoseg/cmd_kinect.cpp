@@ -125,7 +125,7 @@ int runRecord(const RecordOptions& o) {
   const OdometrySource odom(o.live.odometry);
   if (o.live.frames > 0) odom.require(static_cast<std::size_t>(o.live.frames));
   if (fs::exists(fs::path(o.out) / "camera.json") && !o.overwrite)
-    throw IoError(o.out + ": already holds a dataset (pass --overwrite to replace it)");
+    throw OutputError(o.out + ": already holds a dataset (pass --overwrite to replace it)");
   if (o.overwrite) {  // the writer does not delete frames of an older, longer recording
     std::error_code ec;
     for (const char* sub : {"depth", "rgb", "labels"}) fs::remove_all(fs::path(o.out) / sub, ec);

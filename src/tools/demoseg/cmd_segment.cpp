@@ -29,7 +29,7 @@ std::ofstream openOutput(const std::string& path) {
     fs::create_directories(fs::path(path).parent_path(), ec);
   }
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw IoError(path + ": cannot create the output file");
+  if (!out) throw OutputError(path + ": cannot create the output file");
   return out;
 }
 
@@ -43,7 +43,7 @@ int segmentStream(const SegmentOptions& o, const std::string& json_source, const
   if (!o.labels_out.empty()) {
     std::error_code ec;
     fs::create_directories(o.labels_out, ec);
-    if (ec) throw IoError(o.labels_out + ": cannot create the labels folder (" + ec.message() + ")");
+    if (ec) throw OutputError(o.labels_out + ": cannot create the labels folder (" + ec.message() + ")");
   }
   std::ofstream json;
   if (!o.json.empty()) json = openOutput(o.json);
@@ -52,7 +52,7 @@ int segmentStream(const SegmentOptions& o, const std::string& json_source, const
     if (!json) return;
     json << "\n]}\n";
     json.close();
-    if (!json) throw IoError(o.json + ": write failed");
+    if (!json) throw OutputError(o.json + ": write failed");
   };
   ProgressBar bar("segment " + o.variant, expected);
   std::size_t lost = 0, feedback = 0, n = 0;

@@ -1,8 +1,10 @@
 // The `demoseg` command-line tool: git-style subcommands over the library. Errors from the library are
-// printed as "demoseg <command>: error: <what, where, why>" with exit code 1; usage errors exit with 2.
+// printed as "demoseg <command>: error: <what, where, why>"; the exit status says which kind (exit_codes.hpp,
+// docs/tool.md).
 #include <iostream>
 
 #include "commands.hpp"
+#include "exit_codes.hpp"
 #include "demoseg/core/error.hpp"
 #include "demoseg/version.hpp"
 
@@ -23,16 +25,17 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    app.exit(e);
+    return demoseg::tool::exitCodeOf(e);
   }
   const std::string name = app.get_subcommands().empty() ? "" : app.get_subcommands().front()->get_name();
   try {
-    return run ? run() : 2;
+    return run ? run() : demoseg::tool::kUsage;
   } catch (const demoseg::Error& e) {
     std::cerr << "demoseg " << name << ": error: " << e.what() << "\n";
-    return 1;
+    return demoseg::tool::exitCodeOf(e);
   } catch (const std::exception& e) {
     std::cerr << "demoseg " << name << ": internal error: " << e.what() << "\n";
-    return 3;
+    return demoseg::tool::kInternal;
   }
 }
