@@ -4,8 +4,14 @@
 // without the visibility test, the filtering or the area), OctoMap (octomap::OcTree: the two frames' occupied
 // leaves, and the after frame's free space by ray casting, the way OctoMap learns it) and a naive
 // std::unordered_set voxel comparison. OctoMap's leaves are checked against the diff's removed leaves.
-// Usage: bench_change [REPEATS]
+// Accuracy with estimated poses (issue 5, item 5): for each DATASET given (simulated, with groundtruth.txt and
+// scene.json's removed volumes, e.g. `demoseg simulate --scenario excavation --seed 2 --out /tmp/ex2`), every
+// step's convex, concave and 2.5D volume with the propagator's estimated poses (odom-refined, as `demoseg
+// segment` gives them), each method's error beside the 2.5D volume and its error with the true poses.
+// Usage: bench_change [REPEATS] [DATASET ...]
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
@@ -19,6 +25,7 @@
 
 #include "demoseg/change/diff.hpp"
 #include "demoseg/change/hull_volume.hpp"
+#include "demoseg/change/sequence.hpp"
 #include "synthetic.hpp"
 
 using namespace demoseg;
@@ -37,10 +44,53 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
 }
+
+// Per step: truth, the estimated-pose volumes of every method with their errors, the true-pose 2.5D volume
+// with its error; then each method's median |error| and worst error over the steps.
+void accuracy(const std::string& folder) {
+  const auto ds = io::Dataset::open(folder);
+  if (!ds.hasGroundTruth()) {
+    std::cout << "accuracy: " << folder << " has no groundtruth.txt; skipped\n";
+    return;
+  }
+  const auto truth = change::datasetPoses(ds);
+  const auto est = change::propagatedPoses(ds, "odom-refined");
+  change::DiffParams tp;
+  tp.hull = change::HullMode::None;
+  const auto rt = change::runSequence(ds, truth, *truth.plane_k[0], tp);
+  const auto re = change::runSequence(ds, est, *est.plane_k[0], change::DiffParams{});
+  std::map<std::string, std::vector<double>> err;
+  auto pct = [](double v, double t) { return 100.0 * (v / t - 1.0); };
+  std::cout << "accuracy: " << folder << " (" << re.steps.size() << " steps; volumes cm^3, errors % against scene.json)\n"
+            << "  step   truth | estimated poses: convex (err)  concave (err)  2.5D (err) | true poses: 2.5D (err)\n";
+  for (std::size_t k = 0; k < re.steps.size(); ++k) {
+    const auto& e = re.steps[k].diff;
+    const auto& t = rt.steps[k].diff;
+    const auto removed = change::trueRemovedVolume(ds, re.steps[k].before, re.steps[k].after);
+    if (!removed || *removed <= 0) continue;
+    const double v = *removed;
+    err["convex (estimated poses)"].push_back(pct(e.volume_convex_m3, v));
+    err["concave (estimated poses)"].push_back(pct(e.volume_concave_m3, v));
+    err["2.5D (estimated poses)"].push_back(pct(e.volume_25d_m3, v));
+    err["2.5D (true poses)"].push_back(pct(t.volume_25d_m3, v));
+    std::printf("  %4zu %7.1f | %7.1f (%+6.1f) %7.1f (%+6.1f) %7.1f (%+6.1f) | %7.1f (%+6.1f)\n", re.steps[k].after, v * 1e6,
+                e.volume_convex_m3 * 1e6, pct(e.volume_convex_m3, v), e.volume_concave_m3 * 1e6, pct(e.volume_concave_m3, v),
+                e.volume_25d_m3 * 1e6, pct(e.volume_25d_m3, v), t.volume_25d_m3 * 1e6, pct(t.volume_25d_m3, v));
+  }
+  for (const auto& [name, v] : err) {
+    std::vector<double> a;
+    for (double x : v) a.push_back(std::abs(x));
+    const double worst = *std::max_element(v.begin(), v.end(), [](double x, double y) { return std::abs(x) < std::abs(y); });
+    std::printf("  %-26s median |error| %5.1f %%, worst %+6.1f %%\n", name.c_str(), median(a), worst);
+  }
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(3, std::atoi(argv[1])) : 15;
+  for (int k = 2; k < argc; ++k) accuracy(argv[k]);
+  if (argc <= 2)
+    std::cout << "accuracy: no DATASET given (bench_change REPEATS DATASET...: simulated excavation datasets)\n";
   test::SyntheticWall before, after;
   // Six bricks pushed out and a 4 cm deep bowl: a typical move's worth of change, 1 m from the wall.
   for (int i = 0; i < 3; ++i) after.boxes.push_back({Eigen::Vector3d(-0.2 + 0.07 * i, -0.1, 1.0), Eigen::Vector3d(-0.13 + 0.07 * i, -0.055, 1.035)});

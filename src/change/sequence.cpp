@@ -12,6 +12,7 @@
 
 #include "demoseg/change/impl/diff.hpp"
 #include "demoseg/core/error.hpp"
+#include "demoseg/segmentation/propagator.hpp"
 
 namespace demoseg::change {
 
@@ -74,6 +75,36 @@ SequencePoses datasetPoses(const io::Dataset& ds) {
     else out.plane_k.emplace_back();
   }
   return out;
+}
+
+SequencePoses propagatedPoses(const io::Dataset& ds, const std::string& variant, std::uint64_t seed) {
+  PropagatorParams params = variantParams(variant);
+  params.setSeed(seed);
+  Propagator prop(params);
+  SequencePoses out;
+  out.source = "propagator " + variant;
+  for (std::size_t k = 0; k < ds.size(); ++k) {
+    const auto frame = ds.frame<pcl::PointXYZ>(k);
+    const FrameResult r = prop.process(*frame.cloud, ds.camera(), frame.odometry, frame.timestamp);
+    out.T_0_k.push_back(r.pose);
+    out.plane_k.push_back(r.plane.orientedToward(Eigen::Vector3d::Zero()));
+  }
+  return out;
+}
+
+std::optional<double> trueRemovedVolume(const io::Dataset& ds, std::size_t before, std::size_t after) {
+  if (!ds.scene()) return std::nullopt;
+  const auto j = nlohmann::json::parse(ds.scene()->json, nullptr, false);
+  if (j.is_discarded() || !j.contains("steps") || !j["steps"].is_array()) return std::nullopt;
+  std::optional<double> cb, ca;
+  for (const auto& st : j["steps"]) {
+    if (!st.contains("frame") || !st.contains("cumulative_removed_volume_m3")) continue;
+    const auto f = st["frame"].get<std::size_t>();
+    if (f == before) cb = st["cumulative_removed_volume_m3"].get<double>();
+    if (f == after) ca = st["cumulative_removed_volume_m3"].get<double>();
+  }
+  if (!cb || !ca) return std::nullopt;
+  return *ca - *cb;
 }
 
 Plane fitWallPlane(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, double distance_m) {

@@ -1,6 +1,7 @@
 #pragma once
 // Change detection over a dataset: where each frame's pose and wall plane come from, and the per-step
 // progress of a whole sequence (what `demoseg diff DATASET:I DATASET:J` and `demoseg progress` run).
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +31,17 @@ SequencePoses readSegmentPoses(const std::string& path);
 /// Poses from the dataset: groundtruth.txt if present, otherwise odometry.txt; planes from scene.json's
 /// true plane transformed into each camera, when scene.json has one.
 SequencePoses datasetPoses(const io::Dataset& dataset);
+
+/// Poses and planes estimated by the segmentation-plane propagator (`demoseg segment DATASET --variant V
+/// --seed S --json` gives the same): what a robot has, where groundtruth.txt is the simulator's knowledge.
+/// Lost frames keep the propagator's last pose. Throws what the propagator throws (a first frame without a
+/// wall plane).
+SequencePoses propagatedPoses(const io::Dataset& dataset, const std::string& variant = "odom-refined",
+                              std::uint64_t seed = 42);
+
+/// The simulator's removed volume between frames `before` and `after` (m^3, from scene.json's
+/// steps[].cumulative_removed_volume_m3), when the dataset has one; nullopt otherwise.
+std::optional<double> trueRemovedVolume(const io::Dataset& dataset, std::size_t before, std::size_t after);
 
 /// A deterministic RANSAC plane (PCL, fixed seed) on the cloud, oriented toward its sensor; the fallback
 /// when neither a segment JSON nor scene.json gives the plane. Throws DataError if none is found.
