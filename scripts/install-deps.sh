@@ -11,6 +11,7 @@ packages=(
   libsndfile1-dev           # demoseg::hri: the acknowledgement tone as WAV (pkg-config sndfile)
   libompl-dev libode-dev    # demoseg::planning (OMPL 1.5; its CMake config links ODE by name)
   libfreenect-dev           # the optional Kinect adapter (DEMOSEG_WITH_KINECT); brings fakenect for its tests
+  clang                     # the libFuzzer targets of the readers (scripts/fuzz.sh, docs/fuzzing.md)
 )
 
 missing=()

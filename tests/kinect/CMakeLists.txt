@@ -7,7 +7,8 @@ set(_rec ${_scratch}/mockup30-fakenect)
 set(_defs DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DEMOSEG_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
           DEMOSEG_KINECT_SCRATCH="${_scratch}" DEMOSEG_KINECT_RECORDING="${_rec}")
 
-add_executable(demoseg_kinect_tests test_kinect_model.cpp test_kinect_registration.cpp test_kinect_compare.cpp)
+add_executable(demoseg_kinect_tests test_kinect_model.cpp test_kinect_registration.cpp test_kinect_compare.cpp
+                                    test_fakenect_read.cpp)
 target_link_libraries(demoseg_kinect_tests PRIVATE demoseg_test_main demoseg::kinect demoseg::core Catch2::Catch2
                       nlohmann_json::nlohmann_json)
 target_include_directories(demoseg_kinect_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -2,6 +2,7 @@
 // segment's own, segment_run.hpp) and `demoseg export-fakenect`. Built with DEMOSEG_WITH_KINECT only
 // (cmd_kinect_off.cpp otherwise).
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -107,6 +108,9 @@ std::optional<kinect::KinectFrame> nextFrame(kinect::Grabber& g, std::size_t don
 
 kinect::GrabberParams grabberParams(const LiveOptions& o) {
   if (!(o.timeout_s > 0)) throw ParameterError("--timeout must be > 0 s");
+  // Under fakenect (FAKENECT_PATH set), the recording is validated first: fakenect itself exit()s on a file it
+  // cannot read, reads past a short frame and sleeps through damaged times (fakenect.hpp, docs/kinect.md).
+  if (const char* rec = std::getenv("FAKENECT_PATH"); rec && *rec) kinect::checkFakenectRecording(rec);
   kinect::GrabberParams p;
   p.timeout_s = o.timeout_s;
   p.queue = o.queue;
