@@ -233,3 +233,84 @@ TEST_CASE("bad input is a clear error", "[change][errors]") {
   CHECK_THROWS_AS(parseHullMode("cubic", "--hull"), ParameterError);
   CHECK(parseHullMode("concave", "--hull") == HullMode::Concave);
 }
+
+// Re-levelling (docs/change.md): a registration error along the view moves the whole after surface, and a
+// wide shallow crater's volume is its area times its mean depth, so 1.5 mm is ~25 % of this 1.2 cm bowl.
+// The intact wall around it must read a zero height difference; the ring fit measures the error there.
+TEST_CASE("re-levelling on the intact wall cancels a relative pose error along the view", "[change][volume][relevel]") {
+  SyntheticWall before, after;
+  const double a = 0.10, h = 0.012, R = (a * a + h * h) / (2 * h);  // a bowl 20 cm across, 1.2 cm deep
+  after.balls = {{Eigen::Vector3d(0.0, 0.0, 1.0 + h - R), R}};
+  const double truth = test::capVolume(R, h);
+  // The transform the diff is given: the true one, then 1.5 mm deeper along the camera axis and tilted by
+  // 0.05 degrees about the camera's y axis (what the propagator's relative poses are off by, or less).
+  Pose err = Pose::Identity();
+  err.translation() = Eigen::Vector3d(0, 0, 0.0015);
+  err.linear() = Eigen::AngleAxisd(0.05 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  DiffInput<pcl::PointXYZ> in;
+  in.before = before.cloud(Pose::Identity(), 1);
+  in.after = after.cloud(Pose::Identity(), 2);
+  in.plane = before.plane();
+  DiffParams hulls_off;
+  hulls_off.hull = HullMode::None;
+  DiffParams raw = hulls_off;
+  raw.relevel = false;
+  const auto exact = ChangeDetector(hulls_off).run(in);
+  in.T_before_after = err;
+  const auto levelled = ChangeDetector(hulls_off).run(in);
+  const auto unlevelled = ChangeDetector(raw).run(in);
+  INFO("truth " << truth * 1e6 << " cm^3; true pose " << exact.volume_25d_m3 * 1e6 << ", pose error re-levelled "
+                << levelled.volume_25d_m3 * 1e6 << ", not re-levelled " << unlevelled.volume_25d_m3 * 1e6);
+  REQUIRE(levelled.regions.size() == 1);
+  const auto& g = levelled.regions[0];
+  INFO("relevel " << toString(g.relevel) << " cells " << g.relevel_cells << " offset " << g.relevel_offset_m * 1e3
+                  << " mm tilt " << g.relevel_tilt << " rms " << g.relevel_rms_m * 1e3 << " mm");
+  // The ring surrounds the bowl: offset and tilt. The offset at the bowl's centre is the 1.5 mm along the
+  // view (the 0.05 degree tilt adds nothing at the centre, which is on the axis), to within a quarter of a
+  // millimetre (several hundred cells of ~0.5 mm noise each: the fit's own error is ~0.05 mm).
+  CHECK(g.relevel == Relevel::Plane);
+  CHECK(g.relevel_offset_m == Approx(0.0015).margin(0.00025));
+  CHECK(g.relevel_tilt == Approx(std::tan(0.05 * M_PI / 180.0)).margin(3e-4));
+  // Without it the error is that of a 1.5 mm thick disc over the measured footprint (~20 %).
+  CHECK(std::abs(unlevelled.volume_25d_m3 - truth) > 0.15 * truth);
+  // With it, the volume is the true-pose one to within 3 % of the truth (what is left of the fit's error
+  // times the footprint, and the margin growth's response to it), and within 10 % of the truth, as the
+  // spherical cap with the true poses is.
+  CHECK(std::abs(levelled.volume_25d_m3 - exact.volume_25d_m3) <= 0.03 * truth);
+  CHECK(levelled.volume_25d_m3 == Approx(truth).epsilon(0.10));
+  CHECK(exact.volume_25d_m3 == Approx(truth).epsilon(0.10));
+  // The re-levelled back sheet feeds the hulls too: the concave volume moves toward the true-pose one.
+  // (Measured: true pose 199, re-levelled 219, not re-levelled larger still; the alpha complex over the
+  // moved sheet is not the same complex, so it follows less closely than the 2.5D volume: docs/change.md.)
+  const auto hl = ChangeDetector().run(in);
+  DiffParams raw_hulls;
+  raw_hulls.relevel = false;
+  const auto hu = ChangeDetector(raw_hulls).run(in);
+  in.T_before_after = Pose::Identity();
+  const auto hx = ChangeDetector().run(in);
+  INFO("concave: true pose " << hx.volume_concave_m3 * 1e6 << ", pose error re-levelled " << hl.volume_concave_m3 * 1e6
+                             << ", not re-levelled " << hu.volume_concave_m3 * 1e6);
+  CHECK(std::abs(hl.volume_concave_m3 - hx.volume_concave_m3) < 0.5 * std::abs(hu.volume_concave_m3 - hx.volume_concave_m3));
+  CHECK(hl.volume_concave_m3 == Approx(truth).epsilon(0.20));
+}
+
+TEST_CASE("a region whose intact ring is too small is not re-levelled, and says so", "[change][volume][relevel]") {
+  SyntheticWall before, after;
+  after.boxes.push_back(brick(-0.035, -0.0225));
+  DiffInput<pcl::PointXYZ> in{before.cloud(Pose::Identity(), 1), after.cloud(Pose::Identity(), 2), Pose::Identity(),
+                              before.plane()};
+  DiffParams need_more, off;
+  need_more.hull = off.hull = HullMode::None;
+  need_more.min_relevel_cells = 1000000;  // more cells than the ring can have
+  off.relevel = false;
+  const auto r = ChangeDetector(need_more).run(in);
+  const auto o = ChangeDetector(off).run(in);
+  REQUIRE(r.regions.size() == 1);
+  REQUIRE(o.regions.size() == 1);
+  CHECK(r.regions[0].relevel == Relevel::TooSmall);
+  CHECK(r.regions[0].relevel_cells > 0);  // the ring it did find
+  CHECK(o.regions[0].relevel == Relevel::Off);
+  CHECK(r.volume_25d_m3 == o.volume_25d_m3);  // nothing applied
+  CHECK_THROWS_AS(ChangeDetector([] { DiffParams p; p.min_relevel_cells = 2; return p; }()), ParameterError);
+  CHECK_THROWS_AS(ChangeDetector([] { DiffParams p; p.relevel_ring_cells = 0; return p; }()), ParameterError);
+}
