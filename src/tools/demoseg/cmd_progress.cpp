@@ -52,6 +52,14 @@ int runProgress(const Options& o) {
     truth_rep = change::runSequence(ds, truth, truth.plane_k[0] ? *truth.plane_k[0] : *plane0, tp);
   }
   std::map<std::string, std::vector<double>> errors;  // method -> signed relative errors over the steps
+  // Removed volumes are what the excavation scenarios measure; a mock-up's pushed-out bricks open holes onto
+  // the room, which no volume method here measures (the new surface lies beyond max_depth_m).
+  bool volume_truth = false;
+  if (ds.scene()) {
+    const auto sj = nlohmann::json::parse(ds.scene()->json, nullptr, false);
+    const std::string scenario = !sj.is_discarded() && sj.contains("scenario") && sj["scenario"].is_string() ? sj["scenario"].get<std::string>() : "";
+    volume_truth = scenario == "excavation" || scenario == "volume-pair";
+  }
 
   nlohmann::json steps = nlohmann::json::array();
   for (const auto& s : rep.steps) {
@@ -66,7 +74,8 @@ int runProgress(const Options& o) {
     for (const auto& ts : truth_rep ? truth_rep->steps : std::vector<change::SequenceStep>{})
       if (ts.after == s.after) v25_true = ts.diff.volume_25d_m3;
     if (v25_true) e["volume_25d_true_pose_m3"] = *v25_true;
-    if (const auto removed = change::trueRemovedVolume(ds, s.before, s.after); removed && *removed > 0) {
+    if (const auto removed = volume_truth ? change::trueRemovedVolume(ds, s.before, s.after) : std::nullopt;
+        removed && *removed > 0) {
       e["true_removed_volume_m3"] = *removed;
       nlohmann::json err = nlohmann::json::object();
       auto add = [&](const std::string& name, double v) {
