@@ -122,6 +122,9 @@ TEST_CASE("fuzz ply: header lines PCL's PLY parser half understands are rejected
                       Contains("f.ply:5: unknown PLY header line 'properti'"));
   REQUIRE_THROWS_WITH(load(head + "property float y\nproperty float z\nproperty float red\nend_header\n" + data + "1234"),
                       Contains("vertex colour 'red' is float, expected uchar"));
+  REQUIRE_THROWS_WITH(load(head + "property float y\nproperty float z\nproperty uchar red" + std::string(4, '\0') +
+                           "\nend_header\n" + data + "1"),
+                      Contains("f.ply:7: PLY header token holds a byte (0)"));
   REQUIRE_THROWS_WITH(load(head + "property float y\nproperty float y\nend_header\n" + data),
                       Contains("a second PLY property 'y'"));
   REQUIRE_THROWS_WITH(load(head + "property double y\nproperty float z\nend_header\n" + data + "1234"),

@@ -4,6 +4,7 @@
 #include "demoseg/io/cloud_io.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <cstring>
@@ -262,6 +263,15 @@ void checkPly(const std::string& path) {
       break;
     }
     if (key == "comment" || key == "obj_info") continue;
+    for (const auto& token : f) {
+      for (unsigned char c : token) {
+        if (!std::isalnum(c) && c != '_' && c != '.' && c != '-') {
+          // A NUL inside "red\0\0..." made PCL's parser take the element's layout apart (assert, fuzz_ply).
+          throw IoError(where + ": PLY header token holds a byte (" + std::to_string(c) +
+                        ") other than letters, digits, '_', '.' and '-'");
+        }
+      }
+    }
     if (key == "format") {
       if (!format.empty()) throw IoError(where + ": a second PLY format line");
       if (!elements.empty()) throw IoError(where + ": the PLY format line must come before the elements");
