@@ -52,6 +52,15 @@ TEST_CASE("fuzz pcd: a header line PCL does not recognise is rejected, whatever 
   REQUIRE(io::loadCloud<pcl::PointXYZ>(dir / "ok.pcd")->size() == 1);
 }
 
+TEST_CASE("fuzz pcd: binary data that begins like a header line is rejected", "[fuzz-regression][cloud_io]") {
+  // PCL 1.13 keeps parsing header keywords after DATA: 12 bytes of binary data starting "COLUMNS" made it
+  // re-declare the fields and crash (SEGV / use-after-free under ASan, std::length_error without; fuzz_pcd).
+  test::TempDir dir("fuzzpcd");
+  test::writeText(dir / "cols.pcd", std::string(kXyzHeader) + "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\nCOLUMNS9\x01\x02\x03\n");
+  REQUIRE_THROWS_WITH(io::loadCloud<pcl::PointXYZ>(dir / "cols.pcd"),
+                      Contains("cols.pcd:9: the data after the DATA line starts with 'COLUMNS'"));
+}
+
 TEST_CASE("fuzz pcd: a count too large for an integer is an error, not undefined behaviour", "[fuzz-regression][cloud_io]") {
   // toCount() cast 1e300 to std::uint64_t (UBSan: "outside the range of representable values").
   test::TempDir dir("fuzzpcd");

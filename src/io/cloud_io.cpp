@@ -74,6 +74,33 @@ std::vector<std::string> pcdHeaderFields(const std::string& line) {
   return out;
 }
 
+// PCL 1.13's readHeader does not stop at DATA: it goes on reading lines (skipping comments) while they start
+// with a header keyword, so binary data that happens to begin with "COLUMNS" or "SIZE" is parsed as more
+// header (fuzz_pcd: SEGV, use-after-free, std::length_error inside PCL). Such a file is rejected; real data
+// starts with a coordinate, which no keyword matches.
+void checkAfterData(std::ifstream& in, std::uint64_t header_end, const std::string& path, std::size_t data_line) {
+  static const char* const kKeys[] = {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT",
+                                      "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  std::string line;
+  std::size_t n = data_line;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty()) continue;
+    const auto f = pcdHeaderFields(line);
+    if (f.empty()) break;
+    if (f[0][0] == '#') continue;
+    for (const char* k : kKeys) {
+      if (f[0].compare(0, std::strlen(k), k) == 0) {
+        throw IoError(path + ":" + std::to_string(n) + ": the data after the DATA line starts with '" + k +
+                      "', which PCL's reader takes for another header line (corrupt file?)");
+      }
+    }
+    break;
+  }
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(header_end));
+}
+
 // Validates a PCD file's header (the field declarations PCL's reader trusts) and that its body is as long as
 // the header says. PCL 1.13 dereferences a null pointer on a header without FIELDS, and its converter reads
 // past the data of a short body.
@@ -177,6 +204,7 @@ void checkPcd(const std::string& path) {
   if (point_bytes > 0xffffffffull) throw IoError(path + ": PCD point of " + std::to_string(point_bytes) + " bytes is too large");
   const std::uint64_t need = checkedMul(points, point_bytes, path + ": PCD data size");
   const std::uint64_t header_end = static_cast<std::uint64_t>(in.tellg());
+  checkAfterData(in, header_end, path, line_no);
   if (data == "binary") {
     if (file_size < header_end + need) {
       throw IoError(path + ": truncated PCD: " + std::to_string(points) + " points need " + std::to_string(need) +
