@@ -13,6 +13,9 @@ target_link_libraries(demoseg_tool PRIVATE demoseg::sim)
 # `demoseg bench --planning` (issue 7): the arm-planning benchmark.
 target_sources(demoseg_tool PRIVATE demoseg/cmd_bench_planning.cpp)
 target_link_libraries(demoseg_tool PRIVATE demoseg::planning)
+# `demoseg designate` (issue 8): laser designation.
+target_sources(demoseg_tool PRIVATE demoseg/cmd_designate.cpp)
+target_link_libraries(demoseg_tool PRIVATE demoseg::hri)
 if(TARGET demoseg::kinect)
   target_sources(demoseg_tool PRIVATE demoseg/cmd_kinect.cpp)
   target_link_libraries(demoseg_tool PRIVATE demoseg::kinect)

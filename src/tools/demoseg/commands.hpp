@@ -13,6 +13,8 @@ void addBench(CLI::App& app, Runner& run);
 void addSimulate(CLI::App& app, Runner& run);
 void addDiff(CLI::App& app, Runner& run);
 void addProgress(CLI::App& app, Runner& run);
+/// designate (cmd_designate.cpp, demoseg::hri).
+void addDesignate(CLI::App& app, Runner& run);
 /// record, export-fakenect (cmd_kinect.cpp; nothing without DEMOSEG_WITH_KINECT).
 void addKinect(CLI::App& app, Runner& run);
 

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   demoseg::tool::addSimulate(app, run);
   demoseg::tool::addDiff(app, run);
   demoseg::tool::addProgress(app, run);
+  demoseg::tool::addDesignate(app, run);
   demoseg::tool::addKinect(app, run);
   try {
     app.parse(argc, argv);
