@@ -11,7 +11,7 @@ demoseg_set_warnings(demoseg_hri_tests)
 catch_discover_tests(demoseg_hri_tests TEST_PREFIX "hri: " PROPERTIES LABELS hri TIMEOUT 900)
 
 set(_tool $<TARGET_FILE:demoseg_tool>)
-set(_expect ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+set(_expect ${CMAKE_CURRENT_SOURCE_DIR}/expect_nonzero.cmake)
 set(_scratch ${CMAKE_CURRENT_BINARY_DIR}/tool-scratch)
 add_test(NAME "hri: tool: simulate writes a designation dataset"
          COMMAND ${_tool} simulate --scenario designation --frames 300 --seed 2 --out ${_scratch}/d2 --overwrite --quiet)

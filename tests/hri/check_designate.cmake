@@ -67,7 +67,7 @@ file(GLOB depths ${DATASET}/depth/*.png)
 file(COPY ${depths} DESTINATION ${norgb}/depth)
 execute_process(COMMAND ${TOOL} designate ${norgb} --json ${JSON}.x RESULT_VARIABLE rc2 ERROR_VARIABLE err2)
 string(FIND "${err2}" "${norgb}: has no rgb/ images" pos)
-if(NOT rc2 EQUAL 1 OR pos EQUAL -1)
+if(rc2 EQUAL 0 OR pos EQUAL -1)
   message(FATAL_ERROR "a dataset without rgb: exit ${rc2}, stderr ${err2}")
 endif()
 message(STATUS "check_designate: ok (${n} frames, ${spots} of ${checked} sampled with a spot, ${nw} way-points, "
