@@ -32,3 +32,9 @@ demoseg_set_warnings(bench_sim_render)
 add_executable(bench_designation bench_designation.cpp)
 target_link_libraries(bench_designation PRIVATE demoseg::hri demoseg::sim)
 demoseg_set_warnings(bench_designation)
+
+# The closed loop over 10 seeds of the mock-up (issue 7, item 7): collisions, bricks, progress and push-area
+# errors, step times.
+add_executable(bench_demolition bench_demolition.cpp)
+target_link_libraries(bench_demolition PRIVATE demoseg::autonomy)
+demoseg_set_warnings(bench_demolition)

@@ -34,7 +34,7 @@ install(TARGETS demoseg_core EXPORT demosegTargets
 # Each module folder owns a CMakeLists.txt that adds its sources to demoseg_core with target_sources()
 # (registration, segmentation, change, ...) or defines its own library (sim: demoseg::sim, kept out of the
 # core's include path and link line).
-foreach(module registration segmentation change eval planning robot hri sim)
+foreach(module registration segmentation change eval planning robot hri sim autonomy)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "demoseg/core/error.hpp"
 #include "scene_json.hpp"
@@ -29,7 +30,62 @@ const TubeSpec kTubes[] = {
     {false, -0.140, 0.170, -0.3375, 0.010, {235, 235, 228}},  // white cable duct, course 7
 };
 
+// N tubes laid out from the seed (MockupParams::tube_count): vertical and horizontal in turn, each over
+// 40-90 % of the wall's extent along it, radius 1-2 cm, horizontal ones along the middle of a course, and
+// parallel ones at least 8 cm apart (a pipe run leaves room for its clamps).
+std::vector<TubeSpec> randomTubes(const MockupParams& p, std::uint64_t seed) {
+  static const Colour kColours[] = {{165, 165, 170}, {184, 115, 51}, {225, 120, 40}, {235, 235, 228}};
+  Rng rng = Rng::stream(seed, 0x7B0E);
+  const double half_w = 0.5 * p.wallWidth(), height = p.wallHeight();
+  std::vector<TubeSpec> out;
+  for (int k = 0; k < p.tube_count; ++k) {
+    const bool vertical = k % 2 == 0;
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      TubeSpec t{};
+      t.vertical = vertical;
+      t.radius_m = rng.uniform(0.010, 0.020);
+      t.albedo = kColours[k % 4];
+      const double extent = vertical ? height : 2 * half_w;
+      const double len = rng.uniform(0.4, 0.9) * extent;
+      const double start = rng.uniform(0.0, extent - len);
+      if (vertical) {
+        t.along_min_m = -height + start;  // y is down: the wall spans y in [-height, 0]
+        t.along_max_m = t.along_min_m + len;
+        t.across_m = rng.uniform(-half_w + 0.06, half_w - 0.06);
+      } else {
+        t.along_min_m = -half_w + start;
+        t.along_max_m = t.along_min_m + len;
+        const int course = static_cast<int>(rng.uniformInt(0, p.courses - 1));
+        t.across_m = -(course + 0.5) * p.brick_height_m;
+      }
+      bool clear = true;
+      for (const TubeSpec& o : out) {
+        if (o.vertical == t.vertical && std::abs(o.across_m - t.across_m) < 0.08 &&
+            overlap(o.along_min_m, o.along_max_m, t.along_min_m, t.along_max_m) > 0) {
+          clear = false;
+        }
+      }
+      if (clear) {
+        out.push_back(t);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+void MockupParams::setWall(double width_m, double height_m, const Eigen::Vector3d& brick) {
+  if (!(width_m > 0 && height_m > 0 && brick.minCoeff() > 0)) {
+    throw ParameterError("sim::MockupParams::setWall: wall and brick sizes must be positive");
+  }
+  brick_width_m = brick.x();
+  brick_height_m = brick.y();
+  brick_depth_m = brick.z();
+  bricks_per_course = std::max(1, static_cast<int>(std::lround(width_m / brick_width_m)));
+  courses = std::max(1, static_cast<int>(std::lround(height_m / brick_height_m)));
+}
 
 double SweepPlan::next(double x_m, Rng& rng) {
   const double step = rng.uniform(step_min_m, step_max_m);
@@ -62,7 +118,9 @@ MockupScenario::MockupScenario(std::uint64_t seed, const MockupParams& p) : para
       bricks_.push_back(b);
     }
   }
-  for (const TubeSpec& t : kTubes) {
+  const std::vector<TubeSpec> specs =
+      p.tube_count < 0 ? std::vector<TubeSpec>(std::begin(kTubes), std::end(kTubes)) : randomTubes(p, seed);
+  for (const TubeSpec& t : specs) {
     tubes_.push_back(tubeOnWall(t, 200 + static_cast<int>(tubes_.size())));
     // A brick is held by the tube's clamps if the tube's footprint on the wall covers part of its face.
     const double fx0 = t.vertical ? t.across_m - t.radius_m : t.along_min_m;
@@ -209,6 +267,41 @@ StepRecord MockupScenario::advance(int frame, const BasePose& true_base, Rng& rn
                           params_.brick_height_m * params_.brick_depth_m;
   rebuildScene();
   return rec;
+}
+
+std::vector<const Brick*> MockupScenario::presentBricks() const {
+  std::vector<const Brick*> out;
+  for (const Brick& b : bricks_) {
+    if (present(b.id)) out.push_back(&b);
+  }
+  return out;
+}
+
+PushOutcome MockupScenario::push(const Eigen::Vector3d& tip, double tool_radius_m, int frame, double min_penetration_m) {
+  PushOutcome out;
+  for (const Brick& b : bricks_) {
+    if (!present(b.id) || tip.z() < b.min.z() + min_penetration_m || tip.z() > b.max.z() + tool_radius_m) continue;
+    // Distance from the tip's axis to the face rectangle, in the wall plane.
+    const double dx = std::max({b.min.x() - tip.x(), 0.0, tip.x() - b.max.x()});
+    const double dy = std::max({b.min.y() - tip.y(), 0.0, tip.y() - b.max.y()});
+    if (std::hypot(dx, dy) > tool_radius_m - kContact_m) continue;
+    (b.fixed_by_tube ? out.blocked : out.pushed).push_back(b.id);
+  }
+  for (int id : out.pushed) bricks_[id].removed_at_frame = frame;
+  // Bricks resting on nothing fall; each fall can leave the course above without support.
+  for (bool again = !out.pushed.empty(); again;) {
+    again = false;
+    for (const Brick& b : bricks_) {
+      if (present(b.id) && !supported(b.id, -1)) {
+        bricks_[b.id].removed_at_frame = frame;
+        out.fallen.push_back(b.id);
+        again = true;
+      }
+    }
+  }
+  out.removed_front_area_m2 = double(out.pushed.size() + out.fallen.size()) * params_.brick_width_m * params_.brick_height_m;
+  if (!out.pushed.empty()) rebuildScene();
+  return out;
 }
 
 double MockupScenario::plannedMove(int, const BasePose& odometry_base, Rng& rng) {

@@ -61,6 +61,27 @@ void Robot::drive(double dx_m) {
   time_s_ += d / params_.speed_mps + params_.dwell_s;
 }
 
+void Robot::move(double dx_m, double dz_m, double dyaw_rad) {
+  // The wheels' path: translation plus the arc they roll to turn the base (half the youBot's diagonal
+  // wheel base, 0.3 m, per radian).
+  constexpr double kTurnArm_m = 0.3;
+  const double d = std::hypot(dx_m, dz_m) + kTurnArm_m * std::abs(dyaw_rad);
+  const double n_slip = rng_.normal(), n_yaw = rng_.normal();
+  const double n_ox = rng_.normal(), n_oz = rng_.normal(), n_oyaw = rng_.normal();
+  // Slip pushes the base across its direction of travel (for a pure turn: along z, as a sideways drive does).
+  const double len = std::hypot(dx_m, dz_m);
+  const double ux = len > 0 ? -dz_m / len : 0.0, uz = len > 0 ? dx_m / len : 1.0;
+  const double slip = params_.slip_lateral_per_m * d * n_slip;
+  const double dyaw_true = dyaw_rad + params_.yaw_slip_rad_per_sqrt_m * std::sqrt(d) * n_yaw;
+  compose(truth_, dx_m + slip * ux, dz_m + slip * uz, 0.0);
+  truth_.yaw += dyaw_true;
+  const double k = 1.0 + scale_error_;
+  compose(odometry_, dx_m * k + params_.odom_noise_per_m * d * n_ox, dz_m * k + params_.odom_noise_per_m * d * n_oz, 0.0);
+  odometry_.yaw += dyaw_rad * k + (dyaw_true - dyaw_rad) + params_.odom_yaw_walk_rad_per_sqrt_m * std::sqrt(d) * n_oyaw;
+  distance_m_ += d;
+  time_s_ += d / params_.speed_mps;
+}
+
 void Robot::wait() { time_s_ += params_.dwell_s; }
 
 Pose kinectMount(double height_m, double forward_m, double target_height_m, double standoff_m) {

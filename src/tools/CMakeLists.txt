@@ -16,6 +16,9 @@ target_link_libraries(demoseg_tool PRIVATE demoseg::planning)
 # `demoseg designate` (issue 8): laser designation.
 target_sources(demoseg_tool PRIVATE demoseg/cmd_designate.cpp)
 target_link_libraries(demoseg_tool PRIVATE demoseg::hri)
+# `demoseg demolish` (issue 7): the closed loop.
+target_sources(demoseg_tool PRIVATE demoseg/cmd_demolish.cpp)
+target_link_libraries(demoseg_tool PRIVATE demoseg::autonomy)
 if(TARGET demoseg::kinect)
   target_sources(demoseg_tool PRIVATE demoseg/cmd_kinect.cpp)
   target_link_libraries(demoseg_tool PRIVATE demoseg::kinect)

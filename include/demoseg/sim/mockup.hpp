@@ -29,6 +29,22 @@ struct MockupParams {
   double camera_forward_m = 0.10;   ///< Kinect ahead of the base centre
   double reach_m = 0.20;            ///< the arm reaches bricks whose centre is within this x of the base
   SweepPlan sweep;
+  /// -1: the paper mock-up's four tubes at their fixed places (data/mockup30). N >= 0: N straight tubes laid
+  /// out from the seed (vertical and horizontal in turn, radius 1-2 cm, kept 8 cm apart), for other walls.
+  int tube_count = -1;
+  /// The wall `width_m` x `height_m` in bricks of `brick` (W, H, D): bricks per course and courses rounded to
+  /// the nearest whole brick (at least 1). Throws ParameterError for sizes that are not positive.
+  void setWall(double width_m, double height_m, const Eigen::Vector3d& brick);
+  double wallWidth() const { return bricks_per_course * brick_width_m + (running_bond && courses > 1 ? 0.5 * brick_width_m : 0.0); }
+  double wallHeight() const { return courses * brick_height_m; }
+};
+
+/// What one push of the robot's tool did to the wall (MockupScenario::push).
+struct PushOutcome {
+  std::vector<int> pushed;  ///< bricks the tool knocked out
+  std::vector<int> fallen;  ///< bricks that fell because nothing was left under them
+  std::vector<int> blocked; ///< bricks the tool hit that are held by a tube's clamps (they did not move)
+  double removed_front_area_m2 = 0;  ///< front faces of pushed + fallen bricks
 };
 
 class MockupScenario : public Scenario {
@@ -50,8 +66,16 @@ class MockupScenario : public Scenario {
   /// Present, not fixed, within reach of `base`, and removable without leaving a brick above unsupported.
   bool removable(int id, const BasePose& base) const;
 
- private:
+  /// The robot's tool pushes with its tip at `tip` (world, the deepest point of the push) and radius
+  /// `tool_radius_m`: every present brick whose front face the tip disc overlaps (by more than 1 mm) and whose
+  /// face the tip passed by at least `min_penetration_m` is knocked out, unless a tube holds it; then every
+  /// brick left with nothing under it falls, course by course. Removed bricks get `frame` as removed_at_frame.
+  PushOutcome push(const Eigen::Vector3d& tip, double tool_radius_m, int frame, double min_penetration_m = 0.005);
+  /// The bricks still standing.
+  std::vector<const Brick*> presentBricks() const;
   bool present(int id) const { return bricks_[id].removed_at_frame < 0; }
+
+ private:
   bool supported(int id, int ignoring) const;
   bool adjacentToHole(int id) const;
   void rebuildScene();

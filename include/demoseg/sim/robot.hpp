@@ -37,6 +37,11 @@ class Robot {
 
   /// Sideways move of dx_m along the base's x axis (commanded), then one dwell.
   void drive(double dx_m);
+  /// A general omnidirectional move, commanded in the base frame: translate by (dx_m sideways, dz_m forward),
+  /// then turn by dyaw_rad. The same error model as drive(): slip of slip_lateral_per_m per metre across the
+  /// motion and a heading slip growing with the distance (a turn counts as its wheels' arc, 0.3 m per rad);
+  /// odometry scales the commanded motion by the run's scale error, adds per-move noise and a heading walk.
+  void move(double dx_m, double dz_m, double dyaw_rad);
   /// Dwell without moving (static snapshots).
   void wait();
 

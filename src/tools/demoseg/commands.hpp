@@ -15,6 +15,8 @@ void addDiff(CLI::App& app, Runner& run);
 void addProgress(CLI::App& app, Runner& run);
 /// designate (cmd_designate.cpp, demoseg::hri).
 void addDesignate(CLI::App& app, Runner& run);
+/// demolish (cmd_demolish.cpp, demoseg::autonomy): the closed loop.
+void addDemolish(CLI::App& app, Runner& run);
 /// record, export-fakenect (cmd_kinect.cpp; nothing without DEMOSEG_WITH_KINECT).
 void addKinect(CLI::App& app, Runner& run);
 

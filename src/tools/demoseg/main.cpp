@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   demoseg::tool::addDiff(app, run);
   demoseg::tool::addProgress(app, run);
   demoseg::tool::addDesignate(app, run);
+  demoseg::tool::addDemolish(app, run);
   demoseg::tool::addKinect(app, run);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,203 @@
+#pragma once
+// The closed-loop autonomous demolition (issue 7; the paper's Sect. 2-3 and 6.2): approach and align to the
+// wall, survey it, split it into sub-tasks the arm covers from one base pose, choose and check contact points,
+// plan each push with SBL, push, and verify every push with change detection until no valid contact is left.
+// docs/autonomy.md has the loop, its contracts and its figures.
+//
+// The loop talks to a robot only through RobotInterface (base motion with odometry, a snapshot with the arm
+// parked, arm execution), so the same loop runs on the simulator (sim_robot.hpp) and, later, on a real robot.
+// It never reads ground truth: GroundTruth is an optional observer used only to log true figures beside the
+// measured ones. PCL, OMPL and the simulator stay out of this header.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "demoseg/core/image.hpp"
+#include "demoseg/core/types.hpp"
+#include "demoseg/robot/collision.hpp"
+#include "demoseg/robot/youbot.hpp"
+
+namespace demoseg::autonomy {
+
+/// A depth snapshot taken with the arm parked out of view, and the odometry's camera pose at that moment
+/// (camera to odometry frame).
+struct Snapshot {
+  DepthImage depth;
+  RgbImage rgb;  ///< registered to depth (may be empty)
+  CameraIntrinsics camera;
+  Pose odometry_camera = Pose::Identity();
+  double time_s = 0;
+};
+
+/// What the robot reports after executing an arm motion.
+struct ArmExecution {
+  bool completed = true;    ///< false: stopped by a collision (the arm was brought back to park)
+  bool collision = false;
+  std::string what;         ///< the first body pair in contact, e.g. "tool vs tube 2"
+};
+
+class RobotInterface {
+ public:
+  virtual ~RobotInterface() = default;
+  virtual const robot::YoubotModel& model() const = 0;
+  virtual Snapshot snapshot() = 0;
+  /// The odometry's base pose (base to odometry frame).
+  virtual Pose odometryBase() const = 0;
+  /// Commanded base motion in the base frame: translate (dx sideways, dz forward), then turn dyaw about the
+  /// vertical (y down: positive turns forward toward +x).
+  virtual void moveBase(double dx_m, double dz_m, double dyaw_rad) = 0;
+  /// Arm motion from park along `path` (joint waypoints, straight in joint space between them), then the push
+  /// along `approach`, then back the same way to park.
+  virtual ArmExecution executeArm(const std::vector<robot::JointVector>& path,
+                                  const std::vector<robot::JointVector>& approach) = 0;
+};
+
+/// Ground truth, for the log only (the simulator knows it; a real robot does not).
+struct PushTruth {
+  int pushed = 0, fallen = 0, blocked = 0;
+  double removed_area_m2 = 0;
+};
+class GroundTruth {
+ public:
+  virtual ~GroundTruth() = default;
+  virtual PushTruth lastPush() const = 0;
+  virtual double trueProgress() const = 0;         ///< demolished front area / the wall's front area
+  virtual Pose trueBase() const = 0;               ///< base to world
+  virtual Plane trueWallPlane() const = 0;         ///< world frame, normal toward the robot
+  virtual int removableBricks() const = 0;         ///< not held by a tube
+  virtual int demolishedBricks() const = 0;
+  virtual int collisions() const = 0;
+};
+
+struct DemolitionParams {
+  /// The masonry unit (width, height, depth), which the crew knows: contact rows are laid at its course
+  /// centres above the floor and columns every quarter unit, so that each brick offers contacts clear of its
+  /// joints.
+  Eigen::Vector3d brick_size_m{0.07, 0.045, 0.035};
+  // Approach (item 6).
+  double max_wall_distance_m = 2.6;   ///< the robot starts within this of the wall: farther surfaces are ignored
+  double align_yaw_tol_deg = 0.3;     ///< servo until the measured error is below these ...
+  double align_dist_tol_m = 0.004;
+  int max_align_iterations = 8;       ///< ... or give up with status "approach_failed"
+  double search_step_deg = 15;        ///< turn in place by this when no wall is in view ...
+  int max_search_turns = 4;           ///< ... alternating sides, up to +-30 deg from the start heading
+  double survey_margin = 0.85;        ///< the survey standoff puts the wall in this fraction of the view
+  double min_survey_standoff_m = 0.8; ///< base centre to the wall
+  double max_survey_standoff_m = 2.0;
+  // Sub-tasks (item 3).
+  double cluster_tolerance_m = 0.02;  ///< Euclidean clustering of the remaining wall points
+  int min_cluster_points = 40;
+  double subregion_width_m = 0.30;    ///< one base pose covers this much of the wall sideways
+  /// Working standoffs tried, farthest first: the camera (0.10 m ahead of the base centre) stays beyond the
+  /// Kinect's 0.5 m minimum range; the low courses need the closer ones.
+  std::vector<double> standoffs_m{0.70, 0.68, 0.66};
+  double relocate_tol_m = 0.01, relocate_tol_deg = 1.0;
+  int max_relocate_iterations = 4;
+  // Contact points (item 4).
+  double min_contact_height_m = 0.035;   ///< tool radius + floor clearance + margin
+  /// From every primitive's surface to the tool's at the contact, and to every arm body along the path: the
+  /// cylinder fits are good to a few mm at 0.6-0.9 m; 1.5 cm still lets the arm work the courses next to a
+  /// horizontal tube.
+  double obstacle_clearance_m = 0.015;
+  double check_radius_m = 0.015;         ///< the latest snapshot must show intact wall within this
+  double intact_fraction = 0.6;          ///< of the observed points there, on the wall
+  int min_observed_points = 4;
+  double wall_band_m = 0.01;             ///< on the wall: within this of the plane
+  std::vector<double> approach_tilts_deg{0, 15, -15, 30, -30, 45, -45};  ///< down positive
+  double max_approach_deviation_deg = 25;  ///< sideways, off joint 1's axis
+  double failed_push_fraction = 0.2;     ///< a push measured below this fraction of a brick face removed nothing
+  // Low level (item 5).
+  double push_depth_m = 0.02;
+  std::uint32_t planner_seed = 1;
+  std::size_t planner_iterations = 20000;
+  int max_pushes = 0;                    ///< 0: three times the courses x columns of the surveyed wall
+  std::string variant = "odom-refined";  ///< the propagator's variant
+  /// Relocations in a row that may fall back on odometry from the last registered frame when registration
+  /// to the survey is lost (late in the task most of the wall a working pose sees is gone); one more stops the
+  /// loop with status "lost".
+  int max_dead_reckoned = 2;
+  std::uint64_t seed = 1;                ///< RANSAC seeds
+  void validate() const;                 ///< throws ParameterError
+};
+
+struct ContactCheck {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< model frame (frame-0 camera)
+  double height_m = 0, along_m = 0;                 ///< above the floor, along the wall
+  std::string status;   ///< "ok", "demolished", "unobserved", "obstacle", "unreachable", "failed_before", "blocked"
+  double tilt_deg = 0;
+};
+
+struct StepLog {
+  int step = 0;
+  int subtask = 0;
+  Pose base_estimate = Pose::Identity();  ///< base to model frame (frame-0 camera)
+  std::optional<Pose> base_true;          ///< base to world (ground truth, when known)
+  ContactCheck contact;
+  int contacts_checked = 0, contacts_rejected = 0;
+  std::string plan_status;
+  double plan_ms = 0;         ///< planning CPU time of this push (goals, SBL, simplification)
+  double perception_ms = 0;   ///< propagation + diff + contact checks
+  std::string frame_status;   ///< the propagator's status of the snapshot after the push
+  bool dead_reckoned = false; ///< its pose came from odometry (registration lost), not from registration
+  bool collision = false;
+  std::string collision_what;
+  double measured_area_m2 = 0;
+  double progress = 0;                    ///< estimated, 0..1
+  std::optional<PushTruth> truth;
+  std::optional<double> true_progress;
+  RgbImage view;                          ///< the augmented front view after the step (if requested)
+};
+
+struct SubtaskLog {
+  int index = 0;
+  double along_min_m = 0, along_max_m = 0;  ///< the sub-region along the wall
+  double standoff_m = 0;
+  int contacts = 0;                         ///< planned
+  Eigen::Vector3d base_target = Eigen::Vector3d::Zero();  ///< (along, standoff, yaw) in the wall frame
+  double reached_error_m = 0, reached_error_deg = 0;      ///< measured by registration after relocating
+  bool dead_reckoned = false;                             ///< registration was lost: the pose is odometry's
+  std::optional<double> true_error_m, true_error_deg;     ///< ground truth
+};
+
+struct ApproachLog {
+  int search_turns = 0, iterations = 0;
+  double standoff_m = 0;                  ///< the survey standoff planned
+  double measured_error_m = 0, measured_error_deg = 0;
+  std::optional<double> true_error_m, true_error_deg;
+};
+
+struct DemolitionReport {
+  std::string status;   ///< "done" (no valid contact left), "approach_failed", "lost", "max_pushes", "error"
+  std::string message;
+  ApproachLog approach;
+  std::vector<SubtaskLog> subtasks;
+  std::vector<StepLog> steps;
+  double wall_area_m2 = 0;                ///< estimated initial wall area (the survey)
+  double progress = 0;
+  std::optional<double> true_progress;
+  int collisions = 0;
+  RgbImage final_view;
+};
+
+class DemolitionLoop {
+ public:
+  /// `truth` may be null. Throws ParameterError for bad params.
+  DemolitionLoop(RobotInterface& robot, DemolitionParams params = {}, const GroundTruth* truth = nullptr);
+  ~DemolitionLoop();
+  /// Called after each step (for a progress bar, a live view, the log); `views` asks for StepLog::view.
+  void onStep(std::function<void(const StepLog&)> callback, bool views = true);
+  /// Designated primitives (walled-in tubes, issue 8) the contacts and the arm must keep away from, in the
+  /// model frame; call before run() or between steps.
+  void addDesignatedObstacles(const std::vector<robot::Capsule>& capsules);
+  DemolitionReport run();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace demoseg::autonomy

@@ -1,0 +1,56 @@
+#pragma once
+// The simulator as the loop's robot (issue 7, item 2): the youBot's base moves with odometry error, the arm
+// moves along joint paths and pushes, and every configuration it passes through is checked against the true
+// world (the tubes, the floor, the bricks still standing) with no clearance: a touch anywhere but at the
+// contact is a collision. Snapshots are rendered with the arm parked out of view.
+#include <memory>
+#include <string>
+
+#include "demoseg/autonomy/demolition.hpp"
+#include "demoseg/sim/kinect.hpp"
+#include "demoseg/sim/mockup.hpp"
+#include "demoseg/sim/robot.hpp"
+
+namespace demoseg::autonomy {
+
+struct SimRobotParams {
+  sim::MockupParams wall;
+  sim::KinectParams kinect;
+  std::uint64_t seed = 1;
+  // The start pose is drawn from the seed (item 6): distance from the wall's face to the base centre,
+  // heading and sideways offset.
+  double start_distance_min_m = 1.2, start_distance_max_m = 2.0;
+  double start_yaw_max_deg = 20, start_lateral_max_m = 0.3;
+  double arm_check_step_rad = 0.005;  ///< joint-space spacing of the executed path's collision checks
+  robot::YoubotParams youbot;         ///< its T_base_camera is replaced by the wall scenario's mount
+};
+
+class SimRobot : public RobotInterface, public GroundTruth {
+ public:
+  explicit SimRobot(const SimRobotParams& params);
+  ~SimRobot() override;
+
+  const robot::YoubotModel& model() const override;
+  Snapshot snapshot() override;
+  Pose odometryBase() const override;
+  void moveBase(double dx_m, double dz_m, double dyaw_rad) override;
+  ArmExecution executeArm(const std::vector<robot::JointVector>& path,
+                          const std::vector<robot::JointVector>& approach) override;
+
+  PushTruth lastPush() const override;
+  double trueProgress() const override;
+  Pose trueBase() const override;
+  Plane trueWallPlane() const override;
+  int removableBricks() const override;
+  int demolishedBricks() const override;
+  int collisions() const override;
+
+  const sim::MockupScenario& world() const;
+  const sim::BasePose& startPose() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace demoseg::autonomy

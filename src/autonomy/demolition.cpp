@@ -1,0 +1,980 @@
+#include "demoseg/autonomy/demolition.hpp"
+
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <cstdio>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+
+#include "demoseg/change/diff.hpp"
+#include "demoseg/change/progress.hpp"
+#include "demoseg/core/error.hpp"
+#include "demoseg/io/plot.hpp"
+#include "demoseg/planning/arm_planner.hpp"
+#include "demoseg/segmentation/propagator.hpp"
+#include "demoseg/segmentation/wall_plane.hpp"
+
+namespace demoseg::autonomy {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+Eigen::Vector3d pixelPoint(const DepthImage& d, const CameraIntrinsics& c, int u, int v) {
+  const double z = d.at(u, v) / c.depth_scale;
+  return {(u - c.cx) * z / c.fx, (v - c.cy) * z / c.fy, z};
+}
+
+// Base-frame increment (dx, dz, dyaw) that takes pose `from` to pose `to` (both base to the same frame),
+// in RobotInterface::moveBase's order: translate, then turn about the base's vertical (y).
+Eigen::Vector3d increment(const Pose& from, const Pose& to) {
+  const Pose d = from.inverse() * to;
+  return {d.translation().x(), d.translation().z(), std::atan2(d.linear()(0, 2), d.linear()(2, 2))};
+}
+
+// The wall as the loop sees it, in some frame: its plane (normal toward the robot), the floor's up direction
+// in it, and coordinates (along the wall, height above the floor, distance in front of the face).
+struct WallFrame {
+  Eigen::Vector3d o, e, u, n;
+  WallFrame() = default;
+  // `base` is a base pose (base to this frame) standing on the floor in front of the wall.
+  WallFrame(const Plane& plane, const Pose& base) {
+    n = plane.normal();
+    const Eigen::Vector3d up = base.linear() * Eigen::Vector3d(0, -1, 0);
+    u = (up - up.dot(n) * n).normalized();
+    e = u.cross(n);
+    const Eigen::Vector3d b = base.translation();
+    o = b - plane.signedDistance(b) * n;
+  }
+  Eigen::Vector3d point(double along, double height, double front = 0.0) const { return o + along * e + height * u + front * n; }
+  double along(const Eigen::Vector3d& p) const { return (p - o).dot(e); }
+  double height(const Eigen::Vector3d& p) const { return (p - o).dot(u); }
+  double front(const Eigen::Vector3d& p) const { return (p - o).dot(n); }
+  /// Base pose standing `standoff` in front of the wall at `along`, facing it.
+  Pose basePose(double along, double standoff) const {
+    Pose T = Pose::Identity();
+    T.linear().col(0) = e;
+    T.linear().col(1) = -u;
+    T.linear().col(2) = -n;
+    T.translation() = o + along * e + standoff * n;
+    return T;
+  }
+};
+
+// What the latest snapshot shows of each 1 cm cell of the wall plane, and what earlier ones showed.
+class WallMap {
+ public:
+  static constexpr double kCell = 0.01;
+  void reset(double a0, double a1, double h0, double h1) {
+    a0_ = a0;
+    h0_ = h0;
+    na_ = std::max(1, int(std::ceil((a1 - a0) / kCell)));
+    nh_ = std::max(1, int(std::ceil((h1 - h0) / kCell)));
+    cells_.assign(std::size_t(na_) * nh_, Cell{});
+  }
+  struct Cell {
+    int stamp = -1;          // snapshot that last observed the cell
+    int wall = 0, hole = 0;  // its points on the wall and behind it, in that snapshot
+  };
+  void observe(const WallFrame& wf, const DepthImage& d, const CameraIntrinsics& c, const Pose& T_model_cam,
+               double band, int stamp, int step = 2) {
+    for (int v = 0; v < d.height; v += step) {
+      for (int u = 0; u < d.width; u += step) {
+        if (d.at(u, v) == 0) continue;
+        const Eigen::Vector3d p = T_model_cam * pixelPoint(d, c, u, v);
+        const double f = wf.front(p);
+        if (f > band) continue;  // in front of the wall: an obstacle hides the cell, nothing is learnt
+        Cell* cell = at(wf.along(p), wf.height(p));
+        if (!cell) continue;
+        if (cell->stamp != stamp) *cell = Cell{stamp, 0, 0};
+        (f >= -band ? cell->wall : cell->hole)++;
+      }
+    }
+  }
+  const Cell* at(double along, double height) const { return const_cast<WallMap*>(this)->at(along, height); }
+  Cell* at(double along, double height) {
+    const int i = int(std::floor((along - a0_) / kCell)), j = int(std::floor((height - h0_) / kCell));
+    if (i < 0 || j < 0 || i >= na_ || j >= nh_) return nullptr;
+    return &cells_[std::size_t(j) * na_ + i];
+  }
+  /// Points on the wall and points behind it within `r` of (along, height), in snapshot `stamp` (< 0: in the
+  /// latest snapshot that saw each cell).
+  std::pair<int, int> counts(double along, double height, double r, int stamp) const {
+    int w = 0, h = 0;
+    for (double da = -r; da <= r + 1e-9; da += kCell) {
+      for (double dh = -r; dh <= r + 1e-9; dh += kCell) {
+        if (da * da + dh * dh > r * r + 1e-12) continue;
+        const Cell* c = at(along + da, height + dh);
+        if (c && c->stamp >= 0 && (stamp < 0 || c->stamp == stamp)) {
+          w += c->wall;
+          h += c->hole;
+        }
+      }
+    }
+    return {w, h};
+  }
+  /// Area of the cells whose centre lies in `outline` (along, height) that were seen as wall, or that were
+  /// not seen and `hidden` says an obstacle hides.
+  template <typename Hidden>
+  double areaInside(const WallRegion& outline, const Hidden& hidden) const {
+    std::size_t n = 0;
+    for (int j = 0; j < nh_; ++j) {
+      for (int i = 0; i < na_; ++i) {
+        const Cell& c = cells_[std::size_t(j) * na_ + i];
+        const Eigen::Vector2d q(a0_ + (i + 0.5) * kCell, h0_ + (j + 0.5) * kCell);
+        const bool wall = c.stamp >= 0 ? c.wall >= c.hole : hidden(q);
+        if (wall && outline.contains(q)) ++n;
+      }
+    }
+    return double(n) * kCell * kCell;
+  }
+  /// Centres (along, height) of the cells whose latest observation showed mostly wall.
+  std::vector<Eigen::Vector2d> intactCells() const {
+    std::vector<Eigen::Vector2d> out;
+    for (int j = 0; j < nh_; ++j) {
+      for (int i = 0; i < na_; ++i) {
+        const Cell& c = cells_[std::size_t(j) * na_ + i];
+        if (c.stamp >= 0 && c.wall > c.hole) out.emplace_back(a0_ + (i + 0.5) * kCell, h0_ + (j + 0.5) * kCell);
+      }
+    }
+    return out;
+  }
+
+ private:
+  double a0_ = 0, h0_ = 0;
+  int na_ = 0, nh_ = 0;
+  std::vector<Cell> cells_;
+};
+
+change::Scan scanOf(const DepthImage& d, const CameraIntrinsics& c, const Pose& T_common_sensor) {
+  change::Scan s;
+  s.width = d.width;
+  s.height = d.height;
+  s.T_common_sensor = T_common_sensor;
+  s.points.resize(std::size_t(d.width) * d.height);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 0; v < d.height; ++v) {
+    for (int u = 0; u < d.width; ++u) {
+      s.points[std::size_t(v) * d.width + u] =
+          d.at(u, v) ? pixelPoint(d, c, u, v).cast<float>() : Eigen::Vector3f(nan, nan, nan);
+    }
+  }
+  return s;
+}
+
+double distanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double L2 = ab.squaredNorm();
+  const double t = L2 > 0 ? std::clamp((p - a).dot(ab) / L2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+bool project(const CameraIntrinsics& c, const Eigen::Vector3d& p, double* u, double* v) {
+  if (p.z() <= 0.05) return false;
+  *u = c.fx * p.x() / p.z() + c.cx;
+  *v = c.fy * p.y() / p.z() + c.cy;
+  return true;
+}
+}  // namespace
+
+void DemolitionParams::validate() const {
+  const auto fail = [](const std::string& what) { throw ParameterError("autonomy::DemolitionParams: " + what); };
+  if (!(brick_size_m.minCoeff() > 0)) fail("brick_size_m must be positive");
+  if (!(max_wall_distance_m > 0.5)) fail("max_wall_distance_m must be > 0.5 (the Kinect's minimum range)");
+  if (!(align_yaw_tol_deg > 0 && align_dist_tol_m > 0 && max_align_iterations > 0)) fail("alignment tolerances and iterations must be > 0");
+  if (!(survey_margin > 0 && survey_margin <= 1)) fail("survey_margin must be in (0, 1]");
+  if (!(min_survey_standoff_m > 0 && max_survey_standoff_m >= min_survey_standoff_m)) fail("need 0 < min_survey_standoff_m <= max_survey_standoff_m");
+  if (!(cluster_tolerance_m > 0 && min_cluster_points > 0 && subregion_width_m > 0)) fail("clustering parameters must be > 0");
+  if (standoffs_m.empty()) fail("standoffs_m must not be empty");
+  for (double s : standoffs_m) {
+    if (!(s > 0.3)) fail("each standoff must be > 0.3 m");
+  }
+  if (approach_tilts_deg.empty()) fail("approach_tilts_deg must not be empty");
+  if (!(check_radius_m > 0 && intact_fraction > 0 && intact_fraction <= 1 && wall_band_m > 0)) fail("contact check parameters out of range");
+  if (!(push_depth_m > 0 && push_depth_m < 0.2)) fail("push_depth_m must be in (0, 0.2)");
+  if (planner_seed == 0 || planner_iterations == 0) fail("planner_seed and planner_iterations must be > 0");
+  if (max_pushes < 0) fail("max_pushes must be >= 0");
+  if (max_dead_reckoned < 0) fail("max_dead_reckoned must be >= 0");
+}
+
+struct DemolitionLoop::Impl {
+  RobotInterface& robot;
+  DemolitionParams p;
+  const GroundTruth* truth;
+  std::function<void(const StepLog&)> callback;
+  bool views = true;
+  std::vector<robot::Capsule> designated;  // model frame
+
+  Pose T_base_cam, T_cam_base;
+  Propagator prop;   // refined: every frame to the survey
+  WallFrame wf;                  // model frame = frame-0 camera (the survey)
+  Plane plane0;
+  std::vector<Cylinder> tubes;   // model frame
+  WallMap map;
+  double wall_top_m = 0, wall_left_m = 0, wall_right_m = 0;
+  std::optional<change::ProgressTracker> tracker;
+  double cumulative_area_m2 = 0;
+
+  struct Frame {
+    Snapshot snap;
+    FrameResult result;
+    Pose T_model_cam = Pose::Identity();
+    int stamp = 0;
+    bool dead_reckoned = false;
+  };
+  int dead_reckoned_in_a_row = 0;
+  Frame last;
+  int stamps = 0;
+  std::vector<std::pair<double, double>> failed;  // (along, height) of contacts whose push removed nothing
+  std::vector<std::pair<double, double>> plan_failed;  // contacts the planner found no path to
+
+  Impl(RobotInterface& r, DemolitionParams params, const GroundTruth* t)
+      : robot(r), p(std::move(params)), truth(t), prop(makeParams(p)) {
+    p.validate();
+    T_base_cam = robot.model().params().T_base_camera;
+    T_cam_base = T_base_cam.inverse();
+  }
+  static PropagatorParams makeParams(const DemolitionParams& p) {
+    PropagatorParams pp = variantParams(p.variant);
+    pp.setSeed(p.seed);
+    return pp;
+  }
+
+  // ---- approach ----------------------------------------------------------------------------------------
+  struct WallSeen {
+    Plane plane_base;       // base frame
+    double along_min = 0, along_max = 0, top = 0;  // wall extent in the base-frame wall coordinates
+  };
+  static DepthImage cropped(const DepthImage& depth, double max_m, double depth_scale) {
+    DepthImage d = depth;
+    const auto max_raw = static_cast<std::uint32_t>(max_m * depth_scale);
+    for (auto& z : d.data) {
+      if (z > max_raw) z = 0;
+    }
+    return d;
+  }
+
+  // The wall to work on is the nearest large plane facing the robot: the room's own walls stand behind it
+  // and are larger in the image. Depth is cut at growing ranges, and the first range with a wall plane wins.
+  std::optional<WallSeen> seeWall(const Snapshot& s) {
+    for (double range = 1.4;; range = std::min(range + 0.4, p.max_wall_distance_m)) {
+      if (auto w = seeWallWithin(s, range)) return w;
+      if (range >= p.max_wall_distance_m) return std::nullopt;
+    }
+  }
+
+  std::optional<WallSeen> seeWallWithin(const Snapshot& s, double range) {
+    const DepthImage d = cropped(s.depth, range, s.camera.depth_scale);
+    PropagatorParams pp = makeParams(p);
+    Propagator single(pp);
+    FrameResult r;
+    try {
+      r = single.process(d, s.camera);
+    } catch (const DataError&) {
+      return std::nullopt;
+    }
+    WallSeen w;
+    w.plane_base = r.plane.transformed(T_base_cam);
+    const WallFrame f(w.plane_base, Pose::Identity());
+    std::vector<double> along, height;
+    for (int v = 0; v < d.height; v += 2) {
+      for (int u = 0; u < d.width; u += 2) {
+        if (d.at(u, v) == 0 || r.labels.at(u, v) != kWall) continue;
+        const Eigen::Vector3d q = T_base_cam * pixelPoint(d, s.camera, u, v);
+        // "Wall" labels everything behind the plane too (the background); the wall itself is on the plane.
+        if (std::abs(w.plane_base.signedDistance(q)) > 2 * p.wall_band_m) continue;
+        along.push_back(f.along(q));
+        height.push_back(f.height(q));
+      }
+    }
+    if (along.size() < 50) return std::nullopt;
+    const auto pct = [](std::vector<double> v, double q) {
+      std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(q * (v.size() - 1)), v.end());
+      return v[std::size_t(q * (v.size() - 1))];
+    };
+    w.along_min = pct(along, 0.005);
+    w.along_max = pct(along, 0.995);
+    w.top = pct(height, 0.995);
+    return w;
+  }
+
+  double surveyStandoff(const WallSeen& w, const CameraIntrinsics& c) const {
+    const double tan_h = (0.5 * c.width) / c.fx, tan_v = (0.5 * c.height) / c.fy;
+    const double width = w.along_max - w.along_min;
+    const double cam = std::max(width / (2 * tan_h * p.survey_margin), w.top / (2 * tan_v * p.survey_margin));
+    return std::clamp(cam + T_base_cam.translation().z(), p.min_survey_standoff_m, p.max_survey_standoff_m);
+  }
+
+  bool approach(DemolitionReport& rep) {
+    ApproachLog& log = rep.approach;
+    // Search: turn in place (+1, -2, +3 ... steps) until a wall is in view within range.
+    std::optional<WallSeen> w = seeWall(robot.snapshot());
+    for (int k = 1; !w && k <= p.max_search_turns; ++k) {
+      const double turn = (k % 2 ? 1 : -1) * k * p.search_step_deg * kDeg;
+      robot.moveBase(0, 0, turn);
+      ++log.search_turns;
+      w = seeWall(robot.snapshot());
+    }
+    if (!w) {
+      rep.status = "approach_failed";
+      rep.message = "no wall plane within " + std::to_string(p.max_wall_distance_m) + " m after " +
+                    std::to_string(log.search_turns) + " search turns";
+      return false;
+    }
+    for (int it = 0; it < p.max_align_iterations; ++it) {
+      ++log.iterations;
+      const Snapshot s = robot.snapshot();
+      if (it > 0) w = seeWall(s);
+      if (!w) {
+        rep.status = "approach_failed";
+        rep.message = "lost the wall during the approach (iteration " + std::to_string(it) + ")";
+        return false;
+      }
+      const WallFrame f(w->plane_base, Pose::Identity());
+      const double standoff = surveyStandoff(*w, s.camera);
+      const double centre = 0.5 * (w->along_min + w->along_max);
+      const Pose target = f.basePose(centre, standoff);
+      const Eigen::Vector3d inc = increment(Pose::Identity(), target);
+      log.standoff_m = standoff;
+      log.measured_error_m = std::hypot(inc.x(), inc.y());
+      log.measured_error_deg = std::abs(inc.z()) / kDeg;
+      if (std::abs(inc.y()) < p.align_dist_tol_m && std::abs(inc.z()) < p.align_yaw_tol_deg * kDeg &&
+          std::abs(inc.x()) < 0.01) {
+        if (truth) {
+          const Plane tp = truth->trueWallPlane().transformed(truth->trueBase().inverse());
+          const Eigen::Vector3d n = tp.normal();
+          log.true_error_m = std::abs(tp.signedDistance(Eigen::Vector3d::Zero()) - standoff);
+          log.true_error_deg = std::abs(std::atan2(-n.x(), -n.z())) / kDeg;
+        }
+        return true;
+      }
+      robot.moveBase(inc.x(), inc.y(), inc.z());
+    }
+    rep.status = "approach_failed";
+    rep.message = "not aligned after " + std::to_string(p.max_align_iterations) + " iterations (error " +
+                  std::to_string(log.measured_error_m) + " m, " + std::to_string(log.measured_error_deg) + " deg)";
+    return false;
+  }
+
+  // ---- perception --------------------------------------------------------------------------------------
+  // A new snapshot and its pose in the model frame. After a push the base has not moved (odometry says so),
+  // so the camera pose is the previous one: registering again would only add its noise to the diff. After a
+  // relocation the pose comes from registration to the survey; if that is lost, from odometry since the last
+  // registered frame (flagged), at most max_dead_reckoned times in a row.
+  bool perceive(Frame& f, bool moved, std::string* why) {
+    const Frame prev = f;
+    f.snap = robot.snapshot();
+    f.result = prop.process(f.snap.depth, f.snap.camera, f.snap.odometry_camera, f.snap.time_s);
+    f.dead_reckoned = false;
+    if (!moved) {
+      f.T_model_cam = prev.T_model_cam;
+      f.dead_reckoned = prev.dead_reckoned;
+    } else if (f.result.status != FrameStatus::Lost) {
+      f.T_model_cam = f.result.pose;
+    } else {
+      *why = f.result.message;
+      f.T_model_cam = prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera);
+      f.dead_reckoned = true;
+    }
+    f.stamp = stamps++;
+    map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
+    return true;
+  }
+  Pose baseEstimate(const Frame& f) const { return f.T_model_cam * T_cam_base; }
+
+  void survey(DemolitionReport& rep) {
+    Frame f;
+    f.snap = robot.snapshot();
+    // The reference frame holds the wall and what is on it, not the room behind (see seeWall).
+    const DepthImage ref = cropped(f.snap.depth, rep.approach.standoff_m + 0.5, f.snap.camera.depth_scale);
+    f.result = prop.process(ref, f.snap.camera, f.snap.odometry_camera, f.snap.time_s);  // throws DataError
+    f.T_model_cam = Pose::Identity();
+    plane0 = f.result.plane;
+    const Plane base_plane = plane0.transformed(T_base_cam);
+    if (std::abs(base_plane.signedDistance(Eigen::Vector3d::Zero()) - rep.approach.standoff_m) > 0.03 ||
+        std::abs(std::atan2(-base_plane.normal().x(), -base_plane.normal().z())) > 2 * kDeg) {
+      throw DataError("the survey's wall plane is not the one the approach aligned to");
+    }
+    wf = WallFrame(plane0, T_cam_base);
+    for (const Obstacle& o : prop.worldObstacles()) {
+      if (o.type == Obstacle::Type::Cylinder) tubes.push_back(o.cylinder);
+    }
+    // The wall's extent and area: the convex hull of its points on the plane (tubes and their shadows inside
+    // it still count as wall).
+    std::vector<Eigen::Vector2d> pts;
+    for (int v = 0; v < f.snap.depth.height; v += 2) {
+      for (int u = 0; u < f.snap.depth.width; u += 2) {
+        if (f.snap.depth.at(u, v) == 0 || f.result.labels.at(u, v) != kWall) continue;
+        const Eigen::Vector3d q = pixelPoint(f.snap.depth, f.snap.camera, u, v);
+        if (std::abs(plane0.signedDistance(q)) > 2 * p.wall_band_m) continue;
+        // The floor meets the plane along the wall's foot and beyond its sides: leave out what lies on it,
+        // and stand the wall on the floor instead.
+        const double h = wf.height(q);
+        if (h < 0.015) continue;
+        pts.emplace_back(wf.along(q), h);
+        if (h < 0.06) pts.emplace_back(wf.along(q), 0.0);
+      }
+    }
+    const std::vector<Eigen::Vector2d> hull = convexHull(pts);
+    std::vector<double> hs, as;
+    for (const auto& q : pts) {
+      hs.push_back(q.y());
+      as.push_back(q.x());
+    }
+    std::sort(hs.begin(), hs.end());
+    std::sort(as.begin(), as.end());
+    wall_top_m = hs[std::size_t(0.995 * (hs.size() - 1))];
+    wall_left_m = as[std::size_t(0.005 * (as.size() - 1))];
+    wall_right_m = as[std::size_t(0.995 * (as.size() - 1))];
+    map.reset(wall_left_m - 0.3, wall_right_m + 0.3, -0.05, wall_top_m + 0.2);
+    f.stamp = stamps++;
+    map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
+    // The initial wall area: the cells inside the outline that the survey does not see through. Cells hidden
+    // by a tube or its shadow count as wall (the tube is mounted on it); the gaps a running bond leaves at the
+    // courses' ends, which show the room behind, do not.
+    WallRegion outline;
+    outline.polygon = hull;
+    // Unseen cells count only near a tube: its body and its shadows (the projector's, 7.5 cm to the side of
+    // the camera, and the depth edge's dropouts) are within a few cm of its footprint. Elsewhere an unseen
+    // cell is a gap, such as the half bricks a running bond leaves out at the courses' ends.
+    const auto hidden = [&](const Eigen::Vector2d& q) {
+      const Eigen::Vector3d x = wf.point(q.x(), q.y());
+      for (const Cylinder& t : tubes) {
+        const Eigen::Vector3d h = 0.5 * t.length * t.direction.normalized();
+        if (distanceToSegment(x, t.point - h, t.point + h) < t.radius + 0.04) return true;
+      }
+      return false;
+    };
+    rep.wall_area_m2 = map.areaInside(outline, hidden);
+    change::ProgressParams pp;
+    tracker.emplace(plane0, pp);
+    tracker->setInitial(scanOf(f.snap.depth, f.snap.camera, Pose::Identity()));
+    last = std::move(f);
+  }
+
+  // ---- sub-tasks and contacts --------------------------------------------------------------------------
+  struct Subtask {
+    double a0, a1, standoff;
+    std::vector<ContactCheck> contacts;
+  };
+
+  std::vector<double> rowHeights() const {
+    std::vector<double> rows;
+    const double H = p.brick_size_m.y();
+    for (int k = 0; (k + 0.5) * H < wall_top_m + 0.25 * H; ++k) rows.push_back(std::max((k + 0.5) * H, p.min_contact_height_m));
+    std::reverse(rows.begin(), rows.end());  // top to bottom
+    return rows;
+  }
+
+  // The planner's world, base frame: the tubes found and designated, the wall's face, the floor.
+  robot::Environment environment(const Pose& T_model_base) const {
+    robot::Environment env;
+    for (const Cylinder& c : tubes) env.tubes.push_back(robot::capsuleOf(c));
+    for (const auto& c : designated) env.tubes.push_back(c);
+    env.wall_planes.push_back(plane0);
+    robot::Environment out = env.transformed(T_model_base.inverse());
+    out.floor_planes.push_back(Plane(Eigen::Vector3d(0, -1, 0), 0.0));
+    return out;
+  }
+  robot::CollisionChecker checker(const Pose& T_model_base) const {
+    robot::Clearances c;
+    c.obstacle_m = p.obstacle_clearance_m;
+    return robot::CollisionChecker(robot.model(), environment(T_model_base), c);
+  }
+
+  planning::ArmPlannerParams plannerParams() const {
+    planning::ArmPlannerParams pp;
+    pp.seed = p.planner_seed;
+    pp.max_iterations = p.planner_iterations;
+    pp.push_depth_m = p.push_depth_m;
+    // The push's depth plus the tool's section on the face at the steepest tilt (r + wall clearance over
+    // cos 45 deg).
+    pp.contact_exempt_m = p.push_depth_m + 0.04;
+    return pp;
+  }
+
+  // Reachability of a contact from a base pose: the first tilt whose approach has collision-free goals.
+  // A tilted push slides the tip along the wall as it goes in (push_depth x sin(tilt)) and its section on
+  // the face is r / cos(tilt) high: the contact moves within its course so that the tool stays off the
+  // courses below (tilted down) or above (tilted up); false if the course is too low for this tilt.
+  bool tiltedContact(double along, double height, double tilt_deg, Eigen::Vector3d* point) const {
+    const double H = p.brick_size_m.y(), r = robot.model().params().tool.radius_m;
+    const double t = std::abs(tilt_deg) * kDeg;
+    const int course = int(std::floor(height / H));
+    const double bottom = course * H, top = (course + 1) * H, margin = 0.003;
+    const double section = r / std::cos(t), slide = p.push_depth_m * std::sin(t);
+    double h = height;
+    // The courses next to this one bound the tool only where the latest snapshot still shows them.
+    const bool below = course > 0 && intact(along, bottom - 0.5 * H);
+    const bool above = intact(along, top + 0.5 * H);
+    if (tilt_deg > 0 && below) h = std::max(h, bottom + slide + section + margin);
+    if (tilt_deg < 0 && above) h = std::min(h, top - slide - section - margin);
+    if (below && h - section - (tilt_deg > 0 ? slide : 0.0) < bottom - 1e-9) return false;
+    if (above && h + section + (tilt_deg < 0 ? slide : 0.0) > top + 1e-9) return false;
+    if (!above && h + section > top + 0.01) return false;
+    *point = wf.point(along, h);
+    return true;
+  }
+
+  // The first (tilt, height in the course) whose contact is clear of every primitive and whose approach has
+  // collision-free goals. Heights other than the nominal one are tried only where it is too close to an
+  // obstacle (a tube along the course below or above). `near` tells why nothing was found.
+  // Wall may stand around (along, height): the last snapshot that saw the place showed wall there, or none
+  // ever saw it (behind a tube), which is taken as standing. Bricks do not come back, so a hole seen once
+  // stays a hole when a later snapshot has it in the projector's shadow.
+  bool intact(double along, double height) const {
+    const auto [w, h] = map.counts(along, height, 0.25 * p.brick_size_m.y(), -1);
+    return w + h < p.min_observed_points || double(w) >= p.intact_fraction * double(w + h);
+  }
+
+  std::optional<planning::ArmQuery> reach(const planning::ArmPlanner& planner, const Pose& T_model_base,
+                                          const ContactCheck& c, double* tilt_deg, Eigen::Vector3d* used,
+                                          bool* near = nullptr) const {
+    const Pose T_base_model = T_model_base.inverse();
+    const double dh = 0.5 * p.brick_size_m.y() - robot.model().params().tool.radius_m - 0.003;
+    bool any_clear = false;
+    planning::ArmQuery q;
+    for (double tilt : p.approach_tilts_deg) {
+      for (double off : {0.0, dh, -dh}) {
+        if (off != 0.0 && dh <= 0) continue;
+        Eigen::Vector3d contact;
+        if (!tiltedContact(c.along_m, c.height_m + off, tilt, &contact)) continue;
+        if (nearObstacle(contact)) continue;
+        any_clear = true;
+        q.contact = T_base_model * contact;
+        const Eigen::Vector3d a = std::cos(tilt * kDeg) * (-wf.n) + std::sin(tilt * kDeg) * (-wf.u);
+        double dev = 0;
+        q.approach = robot::YoubotModel::projectApproach(q.contact, T_base_model.linear() * a, &dev);
+        if (q.approach.isZero() || dev > std::hypot(p.max_approach_deviation_deg, tilt) * kDeg + 1e-9) break;
+        if (!planner.goals(q).empty()) {
+          *tilt_deg = tilt;
+          if (used) *used = contact;
+          return q;
+        }
+        break;  // clear of obstacles but not reachable: other heights of this tilt would not be either
+      }
+    }
+    if (near) *near = !any_clear;
+    return std::nullopt;
+  }
+
+  bool nearObstacle(const Eigen::Vector3d& c) const {
+    const double r = robot.model().params().tool.radius_m + p.obstacle_clearance_m;
+    for (const Cylinder& t : tubes) {
+      const Eigen::Vector3d h = 0.5 * t.length * t.direction.normalized();
+      if (distanceToSegment(c, t.point - h, t.point + h) - t.radius < r) return true;
+    }
+    for (const auto& k : designated) {
+      if (distanceToSegment(c, k.a, k.b) - k.radius < r) return true;
+    }
+    return false;
+  }
+
+
+  // Validates one contact against the latest snapshot (item 4); fills status and tilt.
+  std::optional<planning::ArmQuery> check(ContactCheck& c, const planning::ArmPlanner& planner, const Pose& T_model_base) {
+    // A push that removed nothing hit a brick that does not move (held by a tube's clamps): the contacts on
+    // the same brick, within half a unit along its course, are not tried again.
+    for (const auto& f : plan_failed) {
+      if (std::abs(f.first - c.along_m) < 1e-6 && std::abs(f.second - c.height_m) < 0.5 * p.brick_size_m.y()) {
+        c.status = "no_path_before";
+        return std::nullopt;
+      }
+    }
+    for (const auto& f : failed) {
+      if (std::abs(f.first - c.along_m) < 0.5 * p.brick_size_m.x() - 1e-6 && std::abs(f.second - c.height_m) < 0.5 * p.brick_size_m.y()) {
+        c.status = "failed_before";
+        return std::nullopt;
+      }
+    }
+    const auto [w, h] = map.counts(c.along_m, c.height_m, p.check_radius_m, last.stamp);
+    if (w + h < p.min_observed_points) {
+      c.status = "unobserved";
+      return std::nullopt;
+    }
+    if (double(w) < p.intact_fraction * double(w + h)) {
+      c.status = "demolished";
+      return std::nullopt;
+    }
+    double tilt = 0;
+    Eigen::Vector3d used;
+    bool near = false;
+    auto q = reach(planner, T_model_base, c, &tilt, &used, &near);
+    if (!q) {
+      c.status = near ? "obstacle" : "unreachable";
+      return std::nullopt;
+    }
+    c.status = "ok";
+    c.tilt_deg = tilt;
+    c.point = used;
+    c.height_m = wf.height(used);
+    return q;
+  }
+
+  // High level (item 3): Euclidean clusters of the remaining wall, split into sub-regions one base pose
+  // covers, each with the farthest standoff from which its contacts (top to bottom) are reachable.
+  std::vector<Subtask> plan(double current_along) {
+    const std::vector<Eigen::Vector2d> cells = map.intactCells();
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    for (const auto& c : cells) {
+      if (c.x() < wall_left_m - 0.01 || c.x() > wall_right_m + 0.01 || c.y() > wall_top_m + 0.01) continue;
+      cloud->push_back(pcl::PointXYZ(float(c.x()), float(c.y()), 0.0f));
+    }
+    std::vector<Subtask> out;
+    if (cloud->size() < std::size_t(p.min_cluster_points)) return out;
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    tree->setInputCloud(cloud);
+    std::vector<pcl::PointIndices> clusters;
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+    ec.setClusterTolerance(std::max(p.cluster_tolerance_m, 1.5 * WallMap::kCell));
+    ec.setMinClusterSize(p.min_cluster_points);
+    ec.setSearchMethod(tree);
+    ec.setInputCloud(cloud);
+    ec.extract(clusters);
+    std::vector<std::pair<double, double>> ranges;
+    for (const auto& c : clusters) {
+      double a0 = 1e9, a1 = -1e9;
+      for (int i : c.indices) {
+        a0 = std::min(a0, double((*cloud)[i].x));
+        a1 = std::max(a1, double((*cloud)[i].x));
+      }
+      const int parts = std::max(1, int(std::ceil((a1 - a0) / p.subregion_width_m)));
+      for (int k = 0; k < parts; ++k) ranges.emplace_back(a0 + (a1 - a0) * k / parts, a0 + (a1 - a0) * (k + 1) / parts);
+    }
+    const std::vector<double> rows = rowHeights();
+    const double col = 0.25 * p.brick_size_m.x();
+    for (const auto& [a0, a1] : ranges) {
+      // Contacts of the sub-region, top to bottom, each row left to right.
+      std::vector<ContactCheck> contacts;
+      for (double h : rows) {
+        for (double a = std::ceil(a0 / col) * col; a <= a1 + 1e-9; a += col) {
+          ContactCheck c;
+          c.along_m = a;
+          c.height_m = h;
+          c.point = wf.point(a, h);
+          contacts.push_back(c);
+        }
+      }
+      // One base pose per standoff that is needed: the standoff reaching the most contacts (the farthest
+      // on ties: the camera sees more), then the same for the contacts it leaves, top to bottom in each.
+      const double centre = 0.5 * (a0 + a1);
+      std::vector<std::vector<bool>> ok(p.standoffs_m.size(), std::vector<bool>(contacts.size(), false));
+      for (std::size_t k = 0; k < p.standoffs_m.size(); ++k) {
+        const Pose base = wf.basePose(centre, p.standoffs_m[k]);
+        const robot::CollisionChecker checker = this->checker(base);
+        const planning::ArmPlanner planner(checker, plannerParams());
+        for (std::size_t n = 0; n < contacts.size(); ++n) {
+          double tilt = 0;
+          ok[k][n] = reach(planner, base, contacts[n], &tilt, nullptr).has_value();
+        }
+      }
+      std::vector<bool> left(contacts.size(), true);
+      for (;;) {
+        std::size_t best_k = 0, best_n = 0;
+        for (std::size_t k = 0; k < p.standoffs_m.size(); ++k) {
+          std::size_t n = 0;
+          for (std::size_t i = 0; i < contacts.size(); ++i) n += left[i] && ok[k][i];
+          if (n > best_n) {
+            best_n = n;
+            best_k = k;
+          }
+        }
+        if (best_n == 0) break;  // the rest is out of reach from every standoff
+        Subtask t{a0, a1, p.standoffs_m[best_k], {}};
+        for (std::size_t i = 0; i < contacts.size(); ++i) {
+          if (left[i] && ok[best_k][i]) {
+            t.contacts.push_back(contacts[i]);
+            left[i] = false;
+          }
+        }
+        out.push_back(std::move(t));
+      }
+    }
+    // Order: the nearest sub-region first, then always the nearest remaining (short base travel); parts of
+    // one sub-region stay in their top-to-bottom order.
+    std::vector<Subtask> ordered;
+    std::vector<bool> used(out.size(), false);
+    double at = current_along;
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      std::size_t best = out.size();
+      double bd = 1e9;
+      for (std::size_t i = 0; i < out.size(); ++i) {
+        if (used[i]) continue;
+        bool first_of_region = true;
+        for (std::size_t j = 0; j < i; ++j) {
+          if (!used[j] && out[j].a0 == out[i].a0) first_of_region = false;
+        }
+        const double d = std::abs(0.5 * (out[i].a0 + out[i].a1) - at);
+        if (first_of_region && d < bd) {
+          bd = d;
+          best = i;
+        }
+      }
+      used[best] = true;
+      at = 0.5 * (out[best].a0 + out[best].a1);
+      ordered.push_back(out[best]);
+    }
+    return ordered;
+  }
+
+  // ---- front view --------------------------------------------------------------------------------------
+  RgbImage view(const Frame& f, const std::vector<ContactCheck>& checked, const ContactCheck* pushed,
+                const std::string& banner) const {
+    const CameraIntrinsics& c = f.snap.camera;
+    RgbImage img = f.snap.rgb.empty() ? RgbImage(c.width, c.height, 3, 90) : f.snap.rgb;
+    const Pose T_cam_model = f.T_model_cam.inverse();
+    for (int v = 0; v < img.height; ++v) {
+      for (int u = 0; u < img.width; ++u) {
+        // A frame the propagator lost has no labels worth showing (its pose came from odometry).
+        const bool labelled = !f.result.labels.empty() && f.result.status != FrameStatus::Lost;
+        const std::uint8_t l = labelled ? f.result.labels.at(u, v) : 0;
+        if (l == kObstacle) io::blendPixel(img, u, v, {40, 200, 60}, 0.45);
+        if (f.snap.depth.at(u, v) == 0) continue;
+        const Eigen::Vector3d q = f.T_model_cam * pixelPoint(f.snap.depth, c, u, v);
+        const double a = wf.along(q), h = wf.height(q);
+        if (wf.front(q) < -p.wall_band_m && a > wall_left_m && a < wall_right_m && h > 0 && h < wall_top_m) {
+          io::blendPixel(img, u, v, {230, 40, 40}, 0.45);  // demolished: the wall's extent seen through
+        }
+      }
+    }
+    const auto draw3d = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, io::Rgb col, double thick) {
+      double u0, v0, u1, v1;
+      if (project(c, T_cam_model * a, &u0, &v0) && project(c, T_cam_model * b, &u1, &v1)) {
+        io::drawLine(img, u0, v0, u1, v1, col, thick);
+      }
+    };
+    for (const Cylinder& t : tubes) {
+      const Eigen::Vector3d h = 0.5 * t.length * t.direction.normalized();
+      const double px = c.fx * t.radius / std::max(0.3, (T_cam_model * t.point).z());
+      draw3d(t.point - h, t.point + h, {20, 120, 255}, std::max(2.0, 2 * px));
+    }
+    for (const auto& k : designated) draw3d(k.a, k.b, {255, 0, 255}, 3.0);
+    for (const ContactCheck& k : checked) {
+      double u, v;
+      if (!project(c, T_cam_model * k.point, &u, &v)) continue;
+      const io::Rgb col = k.status == "ok" ? io::Rgb{40, 220, 40} : io::Rgb{200, 60, 60};
+      io::drawCircle(img, u, v, 2.5, col);
+    }
+    if (pushed) {
+      double u, v;
+      if (project(c, T_cam_model * pushed->point, &u, &v)) {
+        io::drawCircle(img, u, v, 7, {255, 230, 0}, false);
+        io::drawCircle(img, u, v, 8, {255, 230, 0}, false);
+      }
+    }
+    io::drawLabel(img, 4, 4, f.dead_reckoned ? banner + "  [pose from odometry: registration lost]" : banner,
+                  {255, 255, 255}, {0, 0, 0}, 1);
+    return img;
+  }
+
+  std::string bannerText(int step, double progress) const {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "step %d  progress %.1f %%", step, 100 * progress);
+    std::string s = buf;
+    if (truth) {
+      std::snprintf(buf, sizeof buf, " (true %.1f %%)", 100 * truth->trueProgress());
+      s += buf;
+    }
+    return s;
+  }
+
+  // ---- the loop ----------------------------------------------------------------------------------------
+  bool relocate(const Subtask& t, SubtaskLog& log, std::string* why) {
+    const Pose target = wf.basePose(0.5 * (t.a0 + t.a1), t.standoff);
+    for (int it = 0; it < p.max_relocate_iterations; ++it) {
+      const Eigen::Vector3d inc = increment(baseEstimate(last), target);
+      log.reached_error_m = std::hypot(inc.x(), inc.y());
+      log.reached_error_deg = std::abs(inc.z()) / kDeg;
+      if (it > 0 && log.reached_error_m < p.relocate_tol_m && log.reached_error_deg < p.relocate_tol_deg) break;
+      robot.moveBase(inc.x(), inc.y(), inc.z());
+      if (!perceive(last, true, why)) return false;
+    }
+    // A relocation that ends without registration leans on odometry; a few in a row are bounded drift, more
+    // are not.
+    dead_reckoned_in_a_row = last.dead_reckoned ? dead_reckoned_in_a_row + 1 : 0;
+    log.dead_reckoned = last.dead_reckoned;
+    if (dead_reckoned_in_a_row > p.max_dead_reckoned) return false;
+    if (truth) {
+      // The wall frame's true counterpart: the true base relative to the true wall.
+      const Plane tp = truth->trueWallPlane().transformed(truth->trueBase().inverse());
+      log.true_error_m = std::abs(tp.signedDistance(Eigen::Vector3d::Zero()) - t.standoff);
+      log.true_error_deg = std::abs(std::atan2(-tp.normal().x(), -tp.normal().z())) / kDeg;
+    }
+    return true;
+  }
+
+  DemolitionReport run() {
+    DemolitionReport rep;
+    if (!approach(rep)) return rep;
+    try {
+      survey(rep);
+    } catch (const DataError& e) {
+      rep.status = "approach_failed";
+      rep.message = std::string("survey: ") + e.what();
+      return rep;
+    }
+    const int columns = int(std::ceil((wall_right_m - wall_left_m) / p.brick_size_m.x()));
+    const int max_pushes = p.max_pushes > 0 ? p.max_pushes : 3 * columns * int(rowHeights().size());
+    const change::ChangeDetector detector;
+    int step = 0;
+    const double brick_face = p.brick_size_m.x() * p.brick_size_m.y();
+    for (int pass = 0;; ++pass) {
+      const std::vector<Subtask> tasks = plan(wf.along(baseEstimate(last).translation()));
+      int pushed_this_pass = 0;
+      for (const Subtask& t : tasks) {
+        SubtaskLog slog;
+        slog.index = int(rep.subtasks.size());
+        slog.along_min_m = t.a0;
+        slog.along_max_m = t.a1;
+        slog.standoff_m = t.standoff;
+        slog.contacts = int(t.contacts.size());
+        slog.base_target = Eigen::Vector3d(0.5 * (t.a0 + t.a1), t.standoff, 0.0);
+        std::string why;
+        if (!relocate(t, slog, &why)) {
+          rep.subtasks.push_back(slog);
+          rep.status = "lost";
+          rep.message = "tracking lost after relocating to sub-task " + std::to_string(slog.index) + ": " + why;
+          return finish(rep);
+        }
+        rep.subtasks.push_back(slog);
+        for (std::size_t next = 0; next < t.contacts.size();) {
+          if (step >= max_pushes) {
+            rep.status = "max_pushes";
+            rep.message = "stopped after " + std::to_string(step) + " pushes";
+            return finish(rep);
+          }
+          const double cpu0 = threadCpuMs();
+          const Pose T_model_base = baseEstimate(last);
+          const robot::CollisionChecker checker = this->checker(T_model_base);
+          const planning::ArmPlanner planner(checker, plannerParams());
+          // The next valid contact, each checked against the latest snapshot before use.
+          std::vector<ContactCheck> checked;
+          std::optional<planning::ArmQuery> query;
+          ContactCheck chosen;
+          for (; next < t.contacts.size() && !query; ++next) {
+            ContactCheck c = t.contacts[next];
+            query = check(c, planner, T_model_base);
+            checked.push_back(c);
+            if (query) chosen = c;
+          }
+          if (!query) break;
+          const double cpu_check = threadCpuMs() - cpu0;
+          StepLog s;
+          s.step = step;
+          s.subtask = slog.index;
+          s.base_estimate = T_model_base;
+          if (truth) s.base_true = truth->trueBase();
+          s.contact = chosen;
+          s.contacts_checked = int(checked.size());
+          s.contacts_rejected = int(checked.size()) - 1;
+          const planning::ArmPlan plan = planner.plan(*query);
+          s.plan_status = planning::statusName(plan.status);
+          s.plan_ms = plan.total_cpu_ms;
+          if (!plan.ok()) {
+            plan_failed.emplace_back(chosen.along_m, chosen.height_m);
+            rep.steps.push_back(s);  // logged, not a push: the arm did not move
+            continue;  // a clean skip: the contact stays unvisited, nothing moved
+          }
+          const ArmExecution ex = robot.executeArm(plan.path, plan.approach);
+          s.collision = ex.collision;
+          s.collision_what = ex.what;
+          if (ex.collision) ++rep.collisions;
+          // Verify: snapshot, propagate, diff against the snapshot the contact was chosen on.
+          Frame before = last;
+          std::string lost;
+          if (!perceive(last, false, &lost)) {
+            rep.status = "lost";
+            rep.message = "tracking lost after push " + std::to_string(step) + ": " + lost;
+            rep.steps.push_back(s);
+            return finish(rep);
+          }
+          const double cpu1 = threadCpuMs();
+          const Pose T_before_after = before.T_model_cam.inverse() * last.T_model_cam;
+          const change::DiffResult diff =
+              detector.run(scanOf(before.snap.depth, before.snap.camera, Pose::Identity()),
+                           scanOf(last.snap.depth, last.snap.camera, T_before_after),
+                           plane0.transformed(before.T_model_cam.inverse()));
+          const change::StepProgress sp = tracker->addStep(diff, before.T_model_cam);
+          cumulative_area_m2 = sp.cumulative_area_m2;
+          s.measured_area_m2 = diff.area_m2;
+          if (diff.area_m2 < p.failed_push_fraction * brick_face) failed.emplace_back(chosen.along_m, chosen.height_m);
+          s.progress = rep.wall_area_m2 > 0 ? cumulative_area_m2 / rep.wall_area_m2 : 0.0;
+          s.frame_status = toString(last.result.status);
+          s.dead_reckoned = last.dead_reckoned;
+          s.perception_ms = cpu_check + (threadCpuMs() - cpu1) + last.result.time_ms;
+          if (truth) {
+            s.truth = truth->lastPush();
+            s.true_progress = truth->trueProgress();
+          }
+          if (views) s.view = view(last, checked, &chosen, bannerText(step, s.progress));
+          rep.progress = s.progress;
+          ++step;
+          ++pushed_this_pass;
+          if (callback) callback(s);
+          s.view = RgbImage();
+          rep.steps.push_back(std::move(s));
+        }
+      }
+      if (pushed_this_pass == 0) break;
+    }
+    rep.status = "done";
+    rep.message = "no valid contact point left";
+    return finish(rep);
+  }
+
+  // Back to the survey pose for a last look at the whole wall.
+  DemolitionReport& finish(DemolitionReport& rep) {
+    if (truth) rep.true_progress = truth->trueProgress();
+    SubtaskLog back;
+    back.base_target = Eigen::Vector3d(0.5 * (wall_left_m + wall_right_m), 0, 0);
+    const Pose target = T_cam_base;  // the survey pose, model frame
+    std::string why;
+    for (int it = 0; it < 2; ++it) {
+      const Eigen::Vector3d inc = increment(baseEstimate(last), target);
+      robot.moveBase(inc.x(), inc.y(), inc.z());
+      if (!perceive(last, true, &why)) break;
+    }
+    rep.final_view = view(last, {}, nullptr, bannerText(int(rep.steps.size()), rep.progress));
+    return rep;
+  }
+};
+
+DemolitionLoop::DemolitionLoop(RobotInterface& robot, DemolitionParams params, const GroundTruth* truth)
+    : impl_(std::make_unique<Impl>(robot, std::move(params), truth)) {}
+DemolitionLoop::~DemolitionLoop() = default;
+
+void DemolitionLoop::onStep(std::function<void(const StepLog&)> callback, bool views) {
+  impl_->callback = std::move(callback);
+  impl_->views = views;
+}
+
+void DemolitionLoop::addDesignatedObstacles(const std::vector<robot::Capsule>& capsules) {
+  impl_->designated.insert(impl_->designated.end(), capsules.begin(), capsules.end());
+}
+
+DemolitionReport DemolitionLoop::run() {
+  try {
+    return impl_->run();
+  } catch (const Error& e) {
+    DemolitionReport rep;
+    rep.status = "error";
+    rep.message = e.what();
+    return rep;
+  }
+}
+
+}  // namespace demoseg::autonomy

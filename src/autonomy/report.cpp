@@ -1,0 +1,225 @@
+#include "demoseg/autonomy/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "demoseg/core/error.hpp"
+#include "demoseg/io/plot.hpp"
+#include "demoseg/io/png.hpp"
+
+namespace demoseg::autonomy {
+
+namespace {
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * double(v.size() - 1);
+  const std::size_t i = std::size_t(std::floor(pos));
+  const double f = pos - double(i);
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+nlohmann::json pose2d(const Pose& T) {
+  // x, z on the floor and the heading, as in sim::BasePose (world or model frame).
+  const Eigen::Matrix3d R = T.linear();
+  return {T.translation().x(), T.translation().z(), std::atan2(R(0, 2), R(2, 2))};
+}
+
+std::string fmt(double v, int prec = 2) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+}  // namespace
+
+DemolitionSummary summarize(const DemolitionReport& r, const GroundTruth* truth) {
+  DemolitionSummary s;
+  s.status = r.status;
+  s.message = r.message;
+  s.collisions = r.collisions;
+  s.progress = r.progress;
+  s.steps = 0;
+  std::vector<double> times, area_err;
+  double prog_err = -1;
+  for (const StepLog& st : r.steps) {
+    times.push_back(st.plan_ms + st.perception_ms);
+    if (st.plan_status != "ok") {
+      ++s.failed_plans;
+      continue;
+    }
+    ++s.steps;
+    if (st.true_progress) prog_err = std::max(prog_err, 100.0 * std::abs(st.progress - *st.true_progress));
+    if (st.truth) {
+      if (st.truth->removed_area_m2 > 0) {
+        area_err.push_back(100.0 * std::abs(st.measured_area_m2 - st.truth->removed_area_m2) / st.truth->removed_area_m2);
+      } else {
+        s.empty_push_area_max_m2 = std::max(s.empty_push_area_max_m2, st.measured_area_m2);
+      }
+    }
+  }
+  s.step_time_median_ms = quantile(times, 0.5);
+  s.step_time_p95_ms = quantile(times, 0.95);
+  s.progress_error_max_pp = prog_err;
+  if (!area_err.empty()) {
+    s.push_area_error_max_pct = *std::max_element(area_err.begin(), area_err.end());
+    s.push_area_error_median_pct = quantile(area_err, 0.5);
+  }
+  if (truth) {
+    s.removable_bricks = truth->removableBricks();
+    s.demolished_bricks = truth->demolishedBricks();
+    s.demolished_fraction = s.removable_bricks > 0 ? double(s.demolished_bricks) / s.removable_bricks : 0.0;
+    s.true_progress = truth->trueProgress();
+    s.collisions = truth->collisions();
+  }
+  if (r.approach.true_error_m) s.approach_true_error_m = *r.approach.true_error_m;
+  if (r.approach.true_error_deg) s.approach_true_error_deg = *r.approach.true_error_deg;
+  for (const SubtaskLog& t : r.subtasks) {
+    if (t.true_error_m) s.relocate_true_error_max_m = std::max(s.relocate_true_error_max_m, *t.true_error_m);
+    if (t.true_error_deg) s.relocate_true_error_max_deg = std::max(s.relocate_true_error_max_deg, *t.true_error_deg);
+  }
+  return s;
+}
+
+void writeRunFolder(const std::string& dir, const DemolitionReport& r, const DemolitionSummary& s,
+                    const std::string& title) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw OutputError(dir + ": cannot create the run folder: " + ec.message());
+  const auto writeText = [&](const std::string& name, const std::string& text) {
+    const std::string path = dir + "/" + name;
+    std::ofstream out(path);
+    out << text;
+    if (!out) throw OutputError(path + ": cannot write");
+  };
+  // log.json: every step.
+  nlohmann::json log;
+  log["status"] = r.status;
+  log["message"] = r.message;
+  log["wall_area_m2"] = r.wall_area_m2;
+  log["approach"] = {{"search_turns", r.approach.search_turns},
+                     {"iterations", r.approach.iterations},
+                     {"standoff_m", r.approach.standoff_m},
+                     {"measured_error_m", r.approach.measured_error_m},
+                     {"measured_error_deg", r.approach.measured_error_deg},
+                     {"true_error_m", r.approach.true_error_m ? nlohmann::json(*r.approach.true_error_m) : nlohmann::json()},
+                     {"true_error_deg", r.approach.true_error_deg ? nlohmann::json(*r.approach.true_error_deg) : nlohmann::json()}};
+  nlohmann::json subtasks = nlohmann::json::array();
+  for (const SubtaskLog& t : r.subtasks) {
+    subtasks.push_back({{"index", t.index},
+                        {"along_m", {t.along_min_m, t.along_max_m}},
+                        {"standoff_m", t.standoff_m},
+                        {"contacts", t.contacts},
+                        {"reached_error_m", t.reached_error_m},
+                        {"reached_error_deg", t.reached_error_deg},
+                        {"dead_reckoned", t.dead_reckoned},
+                        {"true_error_m", t.true_error_m ? nlohmann::json(*t.true_error_m) : nlohmann::json()},
+                        {"true_error_deg", t.true_error_deg ? nlohmann::json(*t.true_error_deg) : nlohmann::json()}});
+  }
+  log["subtasks"] = subtasks;
+  nlohmann::json steps = nlohmann::json::array();
+  for (const StepLog& st : r.steps) {
+    nlohmann::json j = {{"step", st.step},
+                        {"subtask", st.subtask},
+                        {"base_estimate", pose2d(st.base_estimate)},
+                        {"contact", {{"point", {st.contact.point.x(), st.contact.point.y(), st.contact.point.z()}},
+                                     {"along_m", st.contact.along_m},
+                                     {"height_m", st.contact.height_m},
+                                     {"tilt_deg", st.contact.tilt_deg}}},
+                        {"contacts_checked", st.contacts_checked},
+                        {"contacts_rejected", st.contacts_rejected},
+                        {"plan_status", st.plan_status},
+                        {"plan_ms", st.plan_ms},
+                        {"perception_ms", st.perception_ms},
+                        {"frame_status", st.frame_status},
+                        {"dead_reckoned", st.dead_reckoned},
+                        {"collision", st.collision},
+                        {"measured_area_m2", st.measured_area_m2},
+                        {"progress", st.progress}};
+    if (st.base_true) j["base_true"] = pose2d(*st.base_true);
+    if (st.collision) j["collision_what"] = st.collision_what;
+    if (st.truth) {
+      j["true"] = {{"pushed", st.truth->pushed},
+                   {"fallen", st.truth->fallen},
+                   {"blocked", st.truth->blocked},
+                   {"area_m2", st.truth->removed_area_m2}};
+    }
+    if (st.true_progress) j["true_progress"] = *st.true_progress;
+    steps.push_back(j);
+  }
+  log["steps"] = steps;
+  writeText("log.json", log.dump(1) + "\n");
+  // summary.json: the figures of the issue.
+  const auto opt = [](double v) { return v < 0 ? nlohmann::json() : nlohmann::json(v); };
+  nlohmann::json sum = {{"status", s.status},
+                        {"message", s.message},
+                        {"collisions", s.collisions},
+                        {"removable_bricks", s.removable_bricks < 0 ? nlohmann::json() : nlohmann::json(s.removable_bricks)},
+                        {"demolished_bricks", s.demolished_bricks < 0 ? nlohmann::json() : nlohmann::json(s.demolished_bricks)},
+                        {"demolished_fraction", s.demolished_fraction},
+                        {"progress", s.progress},
+                        {"true_progress", opt(s.true_progress)},
+                        {"progress_error_max_pp", opt(s.progress_error_max_pp)},
+                        {"push_area_error_max_pct", opt(s.push_area_error_max_pct)},
+                        {"push_area_error_median_pct", opt(s.push_area_error_median_pct)},
+                        {"empty_push_area_max_m2", s.empty_push_area_max_m2},
+                        {"steps", s.steps},
+                        {"failed_plans", s.failed_plans},
+                        {"step_time_ms", {{"median", s.step_time_median_ms}, {"p95", s.step_time_p95_ms}}},
+                        {"approach_true_error_m", opt(s.approach_true_error_m)},
+                        {"approach_true_error_deg", opt(s.approach_true_error_deg)},
+                        {"relocate_true_error_max_m", opt(s.relocate_true_error_max_m)},
+                        {"relocate_true_error_max_deg", opt(s.relocate_true_error_max_deg)}};
+  writeText("summary.json", sum.dump(1) + "\n");
+  // progress.png: estimated against true progress per step.
+  io::Series est{"estimated", {}, {}, io::seriesColour(0)}, tru{"true", {}, {}, io::seriesColour(1), true};
+  for (const StepLog& st : r.steps) {
+    est.x.push_back(st.step + 1);
+    est.y.push_back(100 * st.progress);
+    if (st.true_progress) {
+      tru.x.push_back(st.step + 1);
+      tru.y.push_back(100 * *st.true_progress);
+    }
+  }
+  io::PlotSpec spec;
+  spec.title = "Task progress: " + title;
+  spec.xlabel = "push";
+  spec.ylabel = "wall area demolished (%)";
+  spec.ymin = 0;
+  std::vector<io::Series> series{est};
+  if (!tru.x.empty()) series.push_back(tru);
+  if (!est.x.empty()) io::writeLinePlot(dir + "/progress.png", spec, series);
+  if (!r.final_view.empty()) io::writePngRgb(dir + "/final.png", r.final_view);
+  // report.md
+  std::string md = "# Closed-loop demolition: " + title + "\n\n";
+  md += "Status: **" + s.status + "** (" + s.message + ")\n\n";
+  md += "| figure | value | target |\n|---|---|---|\n";
+  md += "| collisions | " + std::to_string(s.collisions) + " | 0 |\n";
+  if (s.removable_bricks >= 0) {
+    md += "| bricks demolished / removable | " + std::to_string(s.demolished_bricks) + " / " +
+          std::to_string(s.removable_bricks) + " (" + fmt(100 * s.demolished_fraction, 1) + " %) | >= 95 % |\n";
+  }
+  if (s.progress_error_max_pp >= 0) md += "| progress error, max | " + fmt(s.progress_error_max_pp) + " pp | <= 3 pp |\n";
+  if (s.push_area_error_max_pct >= 0) {
+    md += "| push area error, median / max | " + fmt(s.push_area_error_median_pct) + " / " +
+          fmt(s.push_area_error_max_pct) + " % | <= 10 % |\n";
+  }
+  md += "| pushes | " + std::to_string(s.steps) + " |  |\n";
+  md += "| step time (perception + planning CPU), median / p95 | " + fmt(s.step_time_median_ms, 1) + " / " +
+        fmt(s.step_time_p95_ms, 1) + " ms |  |\n";
+  if (s.approach_true_error_m >= 0) {
+    md += "| approach: standoff / heading error (true) | " + fmt(1000 * s.approach_true_error_m, 1) + " mm / " +
+          fmt(s.approach_true_error_deg) + " deg | <= 10 mm / 1 deg |\n";
+  }
+  if (s.relocate_true_error_max_m >= 0) {
+    md += "| relocations: max standoff / heading error (true) | " + fmt(1000 * s.relocate_true_error_max_m, 1) +
+          " mm / " + fmt(s.relocate_true_error_max_deg) + " deg |  |\n";
+  }
+  md += "\n![final front view](final.png)\n\n![progress](progress.png)\n";
+  writeText("report.md", md);
+}
+
+}  // namespace demoseg::autonomy

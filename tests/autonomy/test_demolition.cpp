@@ -1,0 +1,124 @@
+// The closed-loop demolition on the simulated mock-up (issue 7, items 6, 7 and 10), judged against the
+// simulator's ground truth: collisions, the approach, the relocations, progress and each push's area.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "demoseg/autonomy/demolition.hpp"
+#include "demoseg/autonomy/report.hpp"
+#include "demoseg/autonomy/sim_robot.hpp"
+#include "demoseg/core/error.hpp"
+
+using namespace demoseg;
+
+namespace {
+struct Run {
+  autonomy::DemolitionReport report;
+  autonomy::DemolitionSummary summary;
+};
+
+Run runLoop(autonomy::SimRobot& robot, autonomy::DemolitionParams dp = {}) {
+  autonomy::DemolitionLoop loop(robot, dp, &robot);
+  loop.onStep({}, false);
+  Run r;
+  r.report = loop.run();
+  r.summary = autonomy::summarize(r.report, &robot);
+  return r;
+}
+
+// A removable brick the loop may leave standing: one the straight pusher cannot reach without touching
+// what stands above it (a brick still in place, or a tube within the tool's clearance band above its top).
+bool trappedBelow(const sim::MockupScenario& m, const sim::Brick& b) {
+  for (const sim::Brick* a : m.presentBricks()) {
+    if (a->course == b.course + 1 && std::min(a->max.x(), b.max.x()) - std::max(a->min.x(), b.min.x()) > 1e-3) return true;
+  }
+  for (const sim::Tube& t : m.tubes()) {
+    const Eigen::Vector3d h = 0.5 * t.cylinder.length * t.cylinder.direction.normalized();
+    const Eigen::Vector3d p0 = t.cylinder.point - h, p1 = t.cylinder.point + h;
+    const double x0 = std::min(p0.x(), p1.x()) - t.cylinder.radius, x1 = std::max(p0.x(), p1.x()) + t.cylinder.radius;
+    const double y_bottom = std::max(p0.y(), p1.y()) + t.cylinder.radius;  // y is down
+    if (std::min(x1, b.max.x()) - std::max(x0, b.min.x()) > 1e-3 && b.min.y() - y_bottom < 0.05 && b.max.y() > y_bottom - 1e-3) {
+      return true;
+    }
+  }
+  return false;
+}
+}  // namespace
+
+TEST_CASE("closed loop on the mock-up, seeds 1 and 2: no collision, aligned, progress and push areas against truth",
+          "[autonomy][loop]") {
+  for (std::uint64_t seed : {1u, 2u}) {
+    INFO("seed " << seed);
+    autonomy::SimRobotParams sp;
+    sp.seed = seed;
+    autonomy::SimRobot robot(sp);
+    autonomy::DemolitionParams dp;
+    dp.seed = seed;
+    const Run r = runLoop(robot, dp);
+    const auto& s = r.summary;
+    INFO(r.report.status << ": " << r.report.message);
+    // The loop ends cleanly: done, or lost with the registration's reason (it does not push on a pose it
+    // cannot trust; docs/autonomy.md, "Tracking late in the task").
+    REQUIRE((r.report.status == "done" || r.report.status == "lost"));
+    if (r.report.status == "lost") CHECK(r.report.message.find("registration") != std::string::npos);
+    // Targets of the issue that are met.
+    CHECK(s.collisions == 0);
+    CHECK(s.approach_true_error_m <= 0.01);   // within 1 cm and 1 deg of the planned standoff (ground truth)
+    CHECK(s.approach_true_error_deg <= 1.0);
+    CHECK(s.relocate_true_error_max_m <= 0.01);
+    CHECK(s.relocate_true_error_max_deg <= 1.0);
+    CHECK(s.empty_push_area_max_m2 < 0.2 * 0.07 * 0.045);  // a push that removed nothing measures < 1/5 brick
+    // Targets not met yet (issue 7: progress within 3 pp, every push within 10 %, 95 % of the removable
+    // bricks): these bounds catch regressions from the figures measured when the loop landed (progress
+    // 1.8 / 3.3 pp, push area median 2.8 / 3.7 % and max 12.9 / 13.6 %, 30 / 43 of 57 bricks on seeds 1 / 2).
+    CHECK(s.progress_error_max_pp <= 4.0);
+    CHECK(s.push_area_error_median_pct <= 5.0);
+    CHECK(s.push_area_error_max_pct <= 16.0);
+    CHECK(s.demolished_bricks >= s.removable_bricks / 2);
+    // When the loop runs to its end, every removable brick left standing is trapped below something that
+    // stays (see trappedBelow).
+    if (r.report.status == "done") {
+      int left = 0, trapped = 0;
+      for (const sim::Brick& b : robot.world().bricks()) {
+        if (b.fixed_by_tube || !robot.world().present(b.id)) continue;
+        ++left;
+        if (trappedBelow(robot.world(), b)) ++trapped;
+      }
+      CHECK(trapped == left);
+    }
+    WARN("seed " << seed << ": " << s.demolished_bricks << "/" << s.removable_bricks << " removable bricks demolished, "
+                 << s.steps << " pushes, progress error max " << s.progress_error_max_pp << " pp, push area error max "
+                 << s.push_area_error_max_pct << " %");
+  }
+}
+
+TEST_CASE("bad situations end with a clear status, never a collision or a hang", "[autonomy][loop]") {
+  SECTION("a wall beyond the range the robot looks in") {
+    autonomy::SimRobotParams sp;
+    sp.start_distance_min_m = sp.start_distance_max_m = 3.2;  // the wall's face 3.2 m ahead, looked for up to 2.6 m
+    autonomy::SimRobot robot(sp);
+    const Run r = runLoop(robot);
+    CHECK(r.report.status == "approach_failed");
+    CHECK(r.report.message.find("no wall plane") != std::string::npos);
+    CHECK(robot.collisions() == 0);
+  }
+  SECTION("a planner that finds no path: every contact is logged as no_path, the arm never moves") {
+    autonomy::SimRobotParams sp;
+    autonomy::SimRobot robot(sp);
+    autonomy::DemolitionParams dp;
+    dp.planner_iterations = 1;
+    const Run r = runLoop(robot, dp);
+    CHECK(r.report.status == "done");
+    CHECK(robot.demolishedBricks() == 0);
+    CHECK(robot.collisions() == 0);
+    REQUIRE(!r.report.steps.empty());
+    for (const auto& st : r.report.steps) CHECK(st.plan_status == "no_path");
+  }
+  SECTION("parameters out of their domain are refused") {
+    autonomy::SimRobotParams sp;
+    autonomy::SimRobot robot(sp);
+    autonomy::DemolitionParams dp;
+    dp.standoffs_m.clear();
+    CHECK_THROWS_AS(autonomy::DemolitionLoop(robot, dp), ParameterError);
+  }
+}

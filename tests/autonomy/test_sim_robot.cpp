@@ -1,0 +1,132 @@
+// The simulator as the robot (issue 7, item 2): pushes, falling bricks, collisions, base motion.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+
+#include "demoseg/autonomy/sim_robot.hpp"
+#include "demoseg/core/error.hpp"
+#include "demoseg/sim/mockup.hpp"
+#include "demoseg/sim/robot.hpp"
+
+using namespace demoseg;
+
+namespace {
+const sim::Brick& brickAt(const sim::MockupScenario& m, int course, double x) {
+  for (const sim::Brick& b : m.bricks()) {
+    if (b.course == course && b.min.x() <= x && x < b.max.x()) return b;
+  }
+  FAIL("no brick at course " << course << ", x " << x);
+  return m.bricks().front();
+}
+}  // namespace
+
+TEST_CASE("a push at a brick's centre knocks out exactly that brick, a push at a joint both", "[autonomy][sim]") {
+  sim::MockupParams p;
+  p.tube_count = 0;  // no tube holds anything
+  sim::MockupScenario m(1, p);
+  const sim::Brick& top = brickAt(m, p.courses - 1, 0.0);
+  const Eigen::Vector3d c = top.centre();
+  // Not far enough in: nothing moves.
+  auto out = m.push(Eigen::Vector3d(c.x(), c.y(), 0.002), 0.012, 1);
+  CHECK(out.pushed.empty());
+  out = m.push(Eigen::Vector3d(c.x(), c.y(), 0.02), 0.012, 1);
+  REQUIRE(out.pushed.size() == 1);
+  CHECK(out.pushed[0] == top.id);
+  CHECK(out.fallen.empty());
+  CHECK(out.removed_front_area_m2 == Approx(p.brick_width_m * p.brick_height_m));
+  // On the joint between two bricks of the course below (the tool's disc covers both faces).
+  const sim::Brick& left = brickAt(m, p.courses - 2, 0.0);
+  out = m.push(Eigen::Vector3d(left.max.x(), left.centre().y(), 0.02), 0.012, 2);
+  CHECK(out.pushed.size() == 2);
+}
+
+TEST_CASE("a brick left with nothing under it falls, a brick a tube holds does not move", "[autonomy][sim]") {
+  sim::MockupParams p;
+  p.tube_count = 0;
+  sim::MockupScenario m(1, p);
+  // Course 1 brick resting on two course-0 bricks (running bond): remove both supports.
+  const sim::Brick& upper = brickAt(m, 1, 0.0);
+  const sim::Brick& a = brickAt(m, 0, upper.min.x() + 0.005);
+  const sim::Brick& b = brickAt(m, 0, upper.max.x() - 0.005);
+  REQUIRE(a.id != b.id);
+  auto out = m.push(Eigen::Vector3d(a.centre().x(), a.centre().y(), 0.02), 0.012, 1);
+  CHECK(out.fallen.empty());  // still resting on b
+  out = m.push(Eigen::Vector3d(b.centre().x(), b.centre().y(), 0.02), 0.012, 2);
+  REQUIRE(!out.fallen.empty());
+  CHECK(std::find(out.fallen.begin(), out.fallen.end(), upper.id) != out.fallen.end());
+  // Every brick still standing rests on something.
+  for (const sim::Brick* s : m.presentBricks()) {
+    if (s->course == 0) continue;
+    bool rests = s->fixed_by_tube;
+    for (const sim::Brick* t : m.presentBricks()) {
+      if (t->course == s->course - 1 && std::min(t->max.x(), s->max.x()) - std::max(t->min.x(), s->min.x()) > 1e-3) rests = true;
+    }
+    CHECK(rests);
+  }
+  // The paper's mock-up: its tubes hold bricks.
+  sim::MockupScenario paper(1);
+  const sim::Brick* held = nullptr;
+  for (const sim::Brick& x : paper.bricks()) {
+    if (x.fixed_by_tube) held = &x;
+  }
+  REQUIRE(held);
+  out = paper.push(Eigen::Vector3d(held->centre().x(), held->centre().y(), 0.02), 0.012, 1);
+  CHECK(out.pushed.empty());
+  CHECK(out.blocked.size() >= 1);
+  CHECK(paper.present(held->id));
+}
+
+TEST_CASE("wall size, brick size and tube count parameters", "[autonomy][sim]") {
+  sim::MockupParams p;
+  p.setWall(1.0, 0.6, Eigen::Vector3d(0.10, 0.05, 0.04));
+  CHECK(p.bricks_per_course == 10);
+  CHECK(p.courses == 12);
+  p.tube_count = 3;
+  sim::MockupScenario m(5, p);
+  REQUIRE(m.tubes().size() == 3);
+  for (const sim::Tube& t : m.tubes()) {
+    CHECK(t.cylinder.radius >= 0.01);
+    CHECK(t.cylinder.radius <= 0.02);
+    // On the wall's face, within its extent.
+    CHECK(std::abs(t.cylinder.point.z() + t.cylinder.radius) < 1e-9);
+    CHECK(std::abs(t.cylinder.point.x()) < 0.5 * p.wallWidth());
+    CHECK(-t.cylinder.point.y() < p.wallHeight());
+  }
+  CHECK_THROWS_AS(p.setWall(0, 0.6, Eigen::Vector3d(0.1, 0.05, 0.04)), ParameterError);
+}
+
+TEST_CASE("an omnidirectional move without noise does what was commanded; odometry sees the scale error",
+          "[autonomy][sim]") {
+  sim::RobotParams rp;
+  rp.slip_lateral_per_m = rp.yaw_slip_rad_per_sqrt_m = rp.odom_noise_per_m = rp.odom_yaw_walk_rad_per_sqrt_m = 0;
+  rp.scale_error_min = rp.scale_error_max = 0.02;
+  sim::Robot r(rp, sim::BasePose{0, -1, 0}, sim::Rng(3));
+  r.move(0.1, 0.2, 0.3);
+  CHECK(r.truth().x == Approx(0.1).margin(1e-12));
+  CHECK(r.truth().z == Approx(-0.8).margin(1e-12));
+  CHECK(r.truth().yaw == Approx(0.3).margin(1e-12));
+  const double k = 1 + r.scaleError();
+  CHECK(std::abs(r.scaleError()) == Approx(0.02));
+  CHECK(r.odometry().x == Approx(0.1 * k));
+  CHECK(r.odometry().z == Approx(-1 + 0.2 * k));
+  CHECK(r.odometry().yaw == Approx(0.3 * k));
+}
+
+TEST_CASE("an arm path through a tube is a collision; the parked arm is free", "[autonomy][sim]") {
+  autonomy::SimRobotParams sp;
+  sp.seed = 2;
+  autonomy::SimRobot robot(sp);
+  // The park pose and back: no motion, no collision.
+  auto ex = robot.executeArm({robot::parkPose(), robot::parkPose()}, {});
+  CHECK_FALSE(ex.collision);
+  // The lower arm horizontal forward, the upper arm and the tool straight down (planar angles 90, 180, 180
+  // deg; docs/robot.md): the tool's tip ends 0.17 m below the floor.
+  robot::JointVector down;
+  const double d = 3.14159265358979323846 / 180.0;
+  down << 170 * d, 155 * d, -56 * d, 102.5 * d, 167.5 * d;
+  REQUIRE(robot.model().forward(down).tip().y() > 0.1);  // y is down: below the floor
+  ex = robot.executeArm({robot::parkPose(), robot::candlePose(), down}, {});
+  CHECK(ex.collision);
+  CHECK_FALSE(ex.what.empty());
+  CHECK(robot.collisions() == 1);
+}
