@@ -208,7 +208,7 @@ void DemolitionParams::validate() const {
   if (!(push_depth_m > 0 && push_depth_m < 0.2)) fail("push_depth_m must be in (0, 0.2)");
   if (planner_seed == 0 || planner_iterations == 0) fail("planner_seed and planner_iterations must be > 0");
   if (max_pushes < 0) fail("max_pushes must be >= 0");
-  if (max_dead_reckoned < 0) fail("max_dead_reckoned must be >= 0");
+  if (max_dead_reckoned < 0 || max_resurveys < 0) fail("max_dead_reckoned and max_resurveys must be >= 0");
 }
 
 struct DemolitionLoop::Impl {
@@ -237,6 +237,8 @@ struct DemolitionLoop::Impl {
     bool dead_reckoned = false;
   };
   int dead_reckoned_in_a_row = 0;
+  Pose T_model_ref = Pose::Identity();  // the propagator's reference frame (the survey, or a re-survey) in the model
+  int resurveys = 0;
   Frame last;
   int stamps = 0;
   std::vector<std::pair<double, double>> failed;  // (along, height) of contacts whose push removed nothing
@@ -384,7 +386,7 @@ struct DemolitionLoop::Impl {
       f.T_model_cam = prev.T_model_cam;
       f.dead_reckoned = prev.dead_reckoned;
     } else if (f.result.status != FrameStatus::Lost) {
-      f.T_model_cam = f.result.pose;
+      f.T_model_cam = T_model_ref * f.result.pose;
     } else {
       *why = f.result.message;
       f.T_model_cam = prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera);
@@ -793,6 +795,31 @@ struct DemolitionLoop::Impl {
   }
 
   // ---- the loop ----------------------------------------------------------------------------------------
+  bool resurvey(std::string* why) {
+    if (resurveys >= p.max_resurveys) return false;
+    ++resurveys;
+    for (int it = 0; it < 2; ++it) {
+      const Eigen::Vector3d inc = increment(baseEstimate(last), T_cam_base);
+      robot.moveBase(inc.x(), inc.y(), inc.z());
+      perceive(last, true, why);
+    }
+    if (last.dead_reckoned) {
+      *why = "re-survey " + std::to_string(resurveys) + " did not register either: " + *why;
+      return false;
+    }
+    const Pose T_model_new = last.T_model_cam;
+    prop.reset();
+    const DepthImage ref = cropped(last.snap.depth, wf.front(T_model_new.translation()) + 0.5, last.snap.camera.depth_scale);
+    try {
+      last.result = prop.process(ref, last.snap.camera, last.snap.odometry_camera, last.snap.time_s);
+    } catch (const DataError& e) {
+      *why = std::string("re-survey: no wall plane to restart from: ") + e.what();
+      return false;
+    }
+    T_model_ref = T_model_new;
+    return true;
+  }
+
   bool relocate(const Subtask& t, SubtaskLog& log, std::string* why) {
     const Pose target = wf.basePose(0.5 * (t.a0 + t.a1), t.standoff);
     for (int it = 0; it < p.max_relocate_iterations; ++it) {
@@ -807,7 +834,13 @@ struct DemolitionLoop::Impl {
     // are not.
     dead_reckoned_in_a_row = last.dead_reckoned ? dead_reckoned_in_a_row + 1 : 0;
     log.dead_reckoned = last.dead_reckoned;
-    if (dead_reckoned_in_a_row > p.max_dead_reckoned) return false;
+    if (dead_reckoned_in_a_row > p.max_dead_reckoned) {
+      // Re-survey: back to the survey pose, whose view still holds the floor, the tubes and every brick left
+      // standing; if that registers, it becomes the new reference, and the relocation is tried again.
+      if (!resurvey(why)) return false;
+      dead_reckoned_in_a_row = 0;
+      return relocate(t, log, why);
+    }
     if (truth) {
       // The wall frame's true counterpart: the true base relative to the true wall.
       const Plane tp = truth->trueWallPlane().transformed(truth->trueBase().inverse());

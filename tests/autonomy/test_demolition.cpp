@@ -70,11 +70,11 @@ TEST_CASE("closed loop on the mock-up, seeds 1 and 2: no collision, aligned, pro
     CHECK(s.empty_push_area_max_m2 < 0.2 * 0.07 * 0.045);  // a push that removed nothing measures < 1/5 brick
     // Targets not met yet (issue 7: progress within 3 pp, every push within 10 %, 95 % of the removable
     // bricks): these bounds catch regressions from the figures measured when the loop landed (progress
-    // 1.8 / 3.3 pp, push area median 2.8 / 3.7 % and max 12.9 / 13.6 %, 30 / 43 of 57 bricks on seeds 1 / 2).
+    // 2.0 / 3.3 pp, push area median 1.6 / 3.7 % and max 12.9 / 13.6 %, 45 / 45 of 57 bricks on seeds 1 / 2).
     CHECK(s.progress_error_max_pp <= 4.0);
     CHECK(s.push_area_error_median_pct <= 5.0);
     CHECK(s.push_area_error_max_pct <= 16.0);
-    CHECK(s.demolished_bricks >= s.removable_bricks / 2);
+    CHECK(s.demolished_bricks >= 0.7 * s.removable_bricks);
     // When the loop runs to its end, every removable brick left standing is trapped below something that
     // stays (see trappedBelow).
     if (r.report.status == "done") {

@@ -120,6 +120,9 @@ struct DemolitionParams {
   /// to the survey is lost (late in the task most of the wall a working pose sees is gone); one more stops the
   /// loop with status "lost".
   int max_dead_reckoned = 2;
+  /// Then the robot drives back to the survey pose and, if registration holds there, makes that view the new
+  /// reference (at most this many times); otherwise the loop stops with "lost".
+  int max_resurveys = 3;
   std::uint64_t seed = 1;                ///< RANSAC seeds
   void validate() const;                 ///< throws ParameterError
 };
