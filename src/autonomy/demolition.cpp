@@ -521,8 +521,12 @@ struct DemolitionLoop::Impl {
     const double section = r / std::cos(t), slide = p.push_depth_m * std::sin(t);
     double h = height;
     // The courses next to this one bound the tool only where the latest snapshot still shows them.
-    const bool below = course > 0 && intact(along, bottom - 0.5 * H);
-    const bool above = intact(along, top + 0.5 * H);
+    // Sampled across the tool's width: a brick beside the contact's column still bounds the tool's section.
+    const auto standing = [&](double height) {
+      return intact(along - r, height) || intact(along, height) || intact(along + r, height);
+    };
+    const bool below = course > 0 && standing(bottom - 0.5 * H);
+    const bool above = standing(top + 0.5 * H);
     if (tilt_deg > 0 && below) h = std::max(h, bottom + slide + section + margin);
     if (tilt_deg < 0 && above) h = std::min(h, top - slide - section - margin);
     if (below && h - section - (tilt_deg > 0 ? slide : 0.0) < bottom - 1e-9) return false;

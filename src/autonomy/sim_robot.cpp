@@ -106,13 +106,16 @@ ArmExecution SimRobot::executeArm(const std::vector<robot::JointVector>& path,
   const Pose T_world_base = s.base->truth().toPose();
   const robot::JointVector& last = approach.empty() ? path.back() : approach.back();
   const Eigen::Vector3d tip_world = T_world_base * s.model.forward(last).tip();
-  std::vector<int> contact;
-  for (const sim::Brick* b : s.world.presentBricks()) {
-    const double dx = std::max({b->min.x() - tip_world.x(), 0.0, tip_world.x() - b->max.x()});
-    const double dy = std::max({b->min.y() - tip_world.y(), 0.0, tip_world.y() - b->max.y()});
-    if (std::hypot(dx, dy) <= s.model.params().tool.radius_m + 0.002 && tip_world.z() > b->min.z() - 0.01) {
-      contact.push_back(b->id);
-    }
+  // The bricks the tool enters: under its tip and under its section where its axis crosses the face (an
+  // oblique tool's shaft is beside its tip there).
+  const robot::ArmFk fk_last = s.model.forward(last);
+  const Eigen::Vector3d axis_last = T_world_base.linear() * fk_last.approach();
+  Eigen::Vector3d entry = tip_world;
+  if (axis_last.z() > 1e-6 && tip_world.z() > 0) entry = tip_world - axis_last * (tip_world.z() / axis_last.z());
+  const double r_contact = s.model.params().tool.radius_m + 0.002;
+  std::vector<int> contact = s.world.bricksUnder(tip_world, r_contact);
+  for (int id : s.world.bricksUnder(entry, r_contact)) {
+    if (std::find(contact.begin(), contact.end(), id) == contact.end()) contact.push_back(id);
   }
   const auto idsExcept = [&](const std::vector<int>& ex_ids) {
     std::vector<int> ids;
@@ -176,7 +179,7 @@ ArmExecution SimRobot::executeArm(const std::vector<robot::JointVector>& path,
       return ex;
     }
   }
-  const sim::PushOutcome out = s.world.push(tip_world, s.model.params().tool.radius_m, ++s.pushes);
+  const sim::PushOutcome out = s.world.push(tip_world, s.model.params().tool.radius_m, ++s.pushes, 0.005, &entry);
   s.last.pushed = int(out.pushed.size());
   s.last.fallen = int(out.fallen.size());
   s.last.blocked = int(out.blocked.size());

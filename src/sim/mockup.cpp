@@ -277,14 +277,31 @@ std::vector<const Brick*> MockupScenario::presentBricks() const {
   return out;
 }
 
-PushOutcome MockupScenario::push(const Eigen::Vector3d& tip, double tool_radius_m, int frame, double min_penetration_m) {
-  PushOutcome out;
+std::vector<int> MockupScenario::bricksUnder(const Eigen::Vector3d& p, double tool_radius_m) const {
+  std::vector<int> out;
   for (const Brick& b : bricks_) {
-    if (!present(b.id) || tip.z() < b.min.z() + min_penetration_m || tip.z() > b.max.z() + tool_radius_m) continue;
-    // Distance from the tip's axis to the face rectangle, in the wall plane.
-    const double dx = std::max({b.min.x() - tip.x(), 0.0, tip.x() - b.max.x()});
-    const double dy = std::max({b.min.y() - tip.y(), 0.0, tip.y() - b.max.y()});
-    if (std::hypot(dx, dy) > tool_radius_m - kContact_m) continue;
+    if (!present(b.id)) continue;
+    // Distance from the tool's axis to the face rectangle, in the wall plane.
+    const double dx = std::max({b.min.x() - p.x(), 0.0, p.x() - b.max.x()});
+    const double dy = std::max({b.min.y() - p.y(), 0.0, p.y() - b.max.y()});
+    if (std::hypot(dx, dy) <= tool_radius_m - kContact_m) out.push_back(b.id);
+  }
+  return out;
+}
+
+PushOutcome MockupScenario::push(const Eigen::Vector3d& tip, double tool_radius_m, int frame, double min_penetration_m,
+                                 const Eigen::Vector3d* entry) {
+  PushOutcome out;
+  std::vector<int> hit = bricksUnder(tip, tool_radius_m);
+  if (entry) {
+    for (int id : bricksUnder(*entry, tool_radius_m)) {
+      if (std::find(hit.begin(), hit.end(), id) == hit.end()) hit.push_back(id);
+    }
+  }
+  std::sort(hit.begin(), hit.end());
+  for (int id : hit) {
+    const Brick& b = bricks_[id];
+    if (tip.z() < b.min.z() + min_penetration_m || tip.z() > b.max.z() + tool_radius_m) continue;
     (b.fixed_by_tube ? out.blocked : out.pushed).push_back(b.id);
   }
   for (int id : out.pushed) bricks_[id].removed_at_frame = frame;

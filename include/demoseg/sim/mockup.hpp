@@ -70,7 +70,12 @@ class MockupScenario : public Scenario {
   /// `tool_radius_m`: every present brick whose front face the tip disc overlaps (by more than 1 mm) and whose
   /// face the tip passed by at least `min_penetration_m` is knocked out, unless a tube holds it; then every
   /// brick left with nothing under it falls, course by course. Removed bricks get `frame` as removed_at_frame.
-  PushOutcome push(const Eigen::Vector3d& tip, double tool_radius_m, int frame, double min_penetration_m = 0.005);
+  /// `entry` (optional) is where the tool's axis crosses the front face: an oblique tool also enters every
+  /// brick its section overlaps there.
+  PushOutcome push(const Eigen::Vector3d& tip, double tool_radius_m, int frame, double min_penetration_m = 0.005,
+                   const Eigen::Vector3d* entry = nullptr);
+  /// Standing bricks the tool's section overlaps (by more than 1 mm) at `p` on the face plane.
+  std::vector<int> bricksUnder(const Eigen::Vector3d& p, double tool_radius_m) const;
   /// The bricks still standing.
   std::vector<const Brick*> presentBricks() const;
   bool present(int id) const { return bricks_[id].removed_at_frame < 0; }
