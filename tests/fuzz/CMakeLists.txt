@@ -33,7 +33,19 @@ demoseg_set_warnings(demoseg_fuzz_readers)
 # Seconds each target runs under `ctest -L fuzz` (CI: scripts/fuzz.sh).
 set(DEMOSEG_FUZZ_SECONDS 60 CACHE STRING "Run time of each fuzz target in the fuzz CTest label, seconds")
 
+# CI runs each target for a fixed number of inputs from a fixed seed, so that a run is the same on every
+# machine and a gate never depends on luck or speed (about 20-40 s a target here); long exploratory runs are
+# `-max_total_time` runs by hand (docs/fuzzing.md). 0 = run for DEMOSEG_FUZZ_SECONDS instead.
+set(DEMOSEG_FUZZ_RUNS 1 CACHE STRING "1: a fixed number of inputs per target from seed 1 (CI); 0: timed runs")
 set(DEMOSEG_FUZZ_TARGETS pcd ply camera_json trajectory png fakenect scene_json tum_list)
+set(fuzz_runs_pcd 40000)
+set(fuzz_runs_ply 40000)
+set(fuzz_runs_camera_json 80000)
+set(fuzz_runs_trajectory 80000)
+set(fuzz_runs_png 20000)
+set(fuzz_runs_fakenect 2000)
+set(fuzz_runs_scene_json 80000)
+set(fuzz_runs_tum_list 40000)
 foreach(t IN LISTS DEMOSEG_FUZZ_TARGETS)
   add_executable(fuzz_${t} fuzz_${t}.cpp)
   target_link_libraries(fuzz_${t} PRIVATE demoseg_fuzz_readers)
@@ -48,8 +60,13 @@ foreach(t IN LISTS DEMOSEG_FUZZ_TARGETS)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${t}.dict")
     set(dict "-dict=${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${t}.dict")
   endif()
+  if(DEMOSEG_FUZZ_RUNS)
+    set(budget -seed=1 -runs=${fuzz_runs_${t}})
+  else()
+    set(budget -max_total_time=${DEMOSEG_FUZZ_SECONDS})
+  endif()
   add_test(NAME fuzz.${t}
-           COMMAND fuzz_${t} -max_total_time=${DEMOSEG_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+           COMMAND fuzz_${t} ${budget} -timeout=10 -rss_limit_mb=2048
                    -print_final_stats=1 ${dict} -artifact_prefix=${art}/ "${work}"
                    "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t}")
   set_tests_properties(fuzz.${t} PROPERTIES LABELS fuzz TIMEOUT 600)
