@@ -18,7 +18,7 @@ cmake --build "$here/build/fuzz" --parallel "${DEMOSEG_JOBS:-$(nproc)}"
 built=$(date +%s)
 cd "$here/build/fuzz"
 set +e
-ctest -L fuzz --output-on-failure --parallel "${DEMOSEG_FUZZ_JOBS:-2}" 2>&1 | tee ctest-fuzz.log
+ctest -L '^fuzz$' --output-on-failure --parallel "${DEMOSEG_FUZZ_JOBS:-2}" 2>&1 | tee ctest-fuzz.log
 rc=${PIPESTATUS[0]}
 set -e
 summary=$(grep -E "tests passed" ctest-fuzz.log | tail -n 1)
