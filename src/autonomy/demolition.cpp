@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <cstdio>
 
 #include <pcl/point_cloud.h>
@@ -227,7 +226,6 @@ struct DemolitionLoop::Impl {
   WallMap map;
   double wall_top_m = 0, wall_left_m = 0, wall_right_m = 0;
   std::optional<change::ProgressTracker> tracker;
-  double cumulative_area_m2 = 0;
 
   struct Frame {
     Snapshot snap;
@@ -946,10 +944,9 @@ struct DemolitionLoop::Impl {
                            scanOf(last.snap.depth, last.snap.camera, T_before_after),
                            plane0.transformed(before.T_model_cam.inverse()));
           const change::StepProgress sp = tracker->addStep(diff, before.T_model_cam);
-          cumulative_area_m2 = sp.cumulative_area_m2;
           s.measured_area_m2 = diff.area_m2;
           if (diff.area_m2 < p.failed_push_fraction * brick_face) failed.emplace_back(chosen.along_m, chosen.height_m);
-          s.progress = rep.wall_area_m2 > 0 ? cumulative_area_m2 / rep.wall_area_m2 : 0.0;
+          s.progress = rep.wall_area_m2 > 0 ? sp.cumulative_area_m2 / rep.wall_area_m2 : 0.0;
           s.frame_status = toString(last.result.status);
           s.dead_reckoned = last.dead_reckoned;
           s.perception_ms = cpu_check + (threadCpuMs() - cpu1) + last.result.time_ms;
@@ -976,8 +973,6 @@ struct DemolitionLoop::Impl {
   // Back to the survey pose for a last look at the whole wall.
   DemolitionReport& finish(DemolitionReport& rep) {
     if (truth) rep.true_progress = truth->trueProgress();
-    SubtaskLog back;
-    back.base_target = Eigen::Vector3d(0.5 * (wall_left_m + wall_right_m), 0, 0);
     const Pose target = T_cam_base;  // the survey pose, model frame
     std::string why;
     for (int it = 0; it < 2; ++it) {
