@@ -146,6 +146,42 @@ TEST_CASE("fuzz ply: header lines PCL's PLY parser half understands are rejected
   REQUIRE(io::loadCloud<pcl::PointXYZRGB>(dir / "ok.ply")->points.at(0).x == 0.5f);
 }
 
+TEST_CASE("fuzz ply: colour properties PCL cannot pack into its rgb field are rejected", "[fuzz-regression][cloud_io]") {
+  // PCL packs uchar colours into one 4-byte rgb field that "red" reserves and "blue" writes: a "blue" with
+  // no "red" before it writes 4 bytes past the last vertex and abort()s in vertexScalarPropertyCallback
+  // (the two files in tests/fuzz/findings/, found by the fixed seed-1 run of fuzz_ply).
+  for (const char* name : {"ply-pcl-assert-colour-without-red.ply", "ply-pcl-assert-vertexScalarPropertyCallback.ply"}) {
+    const std::string path = std::string(DEMOSEG_SOURCE_DIR) + "/tests/fuzz/findings/" + name;
+    REQUIRE_THROWS_WITH(io::loadCloud<pcl::PointXYZRGB>(path),
+                        Contains(name) && Contains("colours must be the consecutive uchar properties red, green, blue"));
+  }
+  test::TempDir dir("fuzzplyrgb");
+  const std::string head = "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                           "property float z\n";
+  auto load = [&](const std::string& props, std::size_t colour_bytes) {
+    test::writeText(dir / "c.ply", head + props + "end_header\n" + std::string(12 + colour_bytes, '\0'));
+    return io::loadCloud<pcl::PointXYZRGB>(dir / "c.ply");
+  };
+  const std::string red = "property uchar red\n", green = "property uchar green\n", blue = "property uchar blue\n";
+  const std::string alpha = "property uchar alpha\n", other = "property uchar flag\n";
+  REQUIRE_THROWS_WITH(load(green + blue, 2), Contains("consecutive uchar properties red, green, blue"));
+  REQUIRE_THROWS_WITH(load(red + green, 2), Contains("consecutive uchar properties red, green, blue"));
+  REQUIRE_THROWS_WITH(load(blue + green + red, 3), Contains("consecutive uchar properties red, green, blue"));
+  REQUIRE_THROWS_WITH(load(red + other + green + blue, 4), Contains("consecutive uchar properties red, green, blue"));
+  REQUIRE_THROWS_WITH(load("property uchar diffuse_green\nproperty uchar diffuse_blue\n", 2),
+                      Contains("consecutive uchar properties diffuse_red, diffuse_green, diffuse_blue"));
+  REQUIRE_THROWS_WITH(load(alpha, 1), Contains("'alpha' needs the red, green, blue properties before it"));
+  REQUIRE_THROWS_WITH(load(alpha + red + green + blue, 4), Contains("'alpha' needs the red, green, blue"));
+  // What PCL itself writes, and an unrelated uchar after the colours, still load with the colour intact.
+  const std::string bytes = std::string(12, '\0') + "\x0a\x14\x1e\x07";
+  test::writeText(dir / "rgbf.ply", head + red + green + blue + other + "end_header\n" + bytes);
+  const auto cloud = io::loadCloud<pcl::PointXYZRGB>(dir / "rgbf.ply");
+  REQUIRE(cloud->size() == 1);
+  CHECK((int(cloud->points[0].r) == 10 && int(cloud->points[0].g) == 20 && int(cloud->points[0].b) == 30));
+  test::writeText(dir / "rgba.ply", head + red + green + blue + alpha + "end_header\n" + bytes);
+  CHECK(int(io::loadCloud<pcl::PointXYZRGB>(dir / "rgba.ply")->points.at(0).g) == 20);
+}
+
 TEST_CASE("fuzz png: a header declaring a huge image is rejected before any allocation", "[fuzz-regression][png]") {
   // 69 bytes, valid CRCs, IHDR 1000000 x 1000000 16-bit gray: the reader sized its row buffer from it
   // (2 TB: std::bad_alloc, or ASan's allocation-size-too-big).

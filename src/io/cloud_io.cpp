@@ -258,6 +258,39 @@ std::uint64_t plyTypeSize(const std::string& t) {
 
 bool plyIntegerType(const std::string& t) { return plyTypeSize(t) != 0 && t.rfind("float", 0) != 0 && t != "double"; }
 
+// PCL packs uchar colours into one 4-byte "rgb" field: "red" reserves it, "blue" writes it and steps past it,
+// "alpha" rewrites it in place. A "blue" or "green" with no "red" before it (or "alpha" with no colour)
+// writes past the end of the vertex (assert in vertexScalarPropertyCallback, fuzz_ply), and a colour
+// triple split by other properties or out of order reads garbage. So colours are only let through as the
+// consecutive triple red, green, blue (or diffuse_red, diffuse_green, diffuse_blue), alpha anywhere after it.
+void checkPlyColourLayout(const std::string& path, const std::vector<std::string>& names,
+                          const std::vector<std::string>& types) {
+  const auto uchar = [&](std::size_t i) { return types[i] == "uchar" || types[i] == "uint8"; };
+  const auto find = [&](const std::string& n) {
+    const auto it = std::find(names.begin(), names.end(), n);
+    return it == names.end() ? names.size() : static_cast<std::size_t>(it - names.begin());
+  };
+  std::size_t rgb_at = names.size();
+  for (const std::string prefix : {"", "diffuse_"}) {
+    const std::size_t r = find(prefix + "red"), g = find(prefix + "green"), b = find(prefix + "blue");
+    const bool any = (r < names.size() && uchar(r)) || (g < names.size() && uchar(g)) || (b < names.size() && uchar(b));
+    if (!any) continue;
+    if (rgb_at < names.size()) {
+      throw IoError(path + ": PLY vertex has both red/green/blue and diffuse_red/green/blue colours");
+    }
+    const bool triple = r < names.size() && g == r + 1 && b == r + 2 && b < names.size();
+    if (!triple || !uchar(r) || !uchar(g) || !uchar(b)) {
+      throw IoError(path + ": PLY vertex colours must be the consecutive uchar properties " + prefix + "red, " +
+                    prefix + "green, " + prefix + "blue (PCL packs them into one rgb field)");
+    }
+    rgb_at = r;
+  }
+  const std::size_t a = find("alpha");
+  if (a < names.size() && (rgb_at == names.size() || a < rgb_at)) {
+    throw IoError(path + ": PLY vertex 'alpha' needs the red, green, blue properties before it");
+  }
+}
+
 // Validates a PLY header strictly and that the vertex data fits in the file. PCL 1.13's PLY parser asserts
 // (abort(), which nothing can catch) or reads garbage on header lines it half understands: a mangled property
 // line, a stray line between properties, a colour of an unexpected type (fuzz_ply). So only the layout PCL
@@ -366,6 +399,7 @@ void checkPly(const std::string& path) {
       throw IoError(path + ": PLY vertex colour '" + n + "' is " + v.types[i] + ", expected uchar");
     }
   }
+  checkPlyColourLayout(path, v.names, v.types);
   const std::uint64_t header_end = static_cast<std::uint64_t>(in.tellg());
   if (format == "ascii") {
     std::uint64_t rows = 0;

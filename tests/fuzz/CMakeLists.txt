@@ -69,12 +69,8 @@ foreach(t IN LISTS DEMOSEG_FUZZ_TARGETS)
            COMMAND fuzz_${t} ${budget} -timeout=10 -rss_limit_mb=2048
                    -print_final_stats=1 ${dict} -artifact_prefix=${art}/ "${work}"
                    "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t}")
-  # fuzz_ply finds PCL's vertexScalarPropertyCallback assert within seconds (a colour property without
-  # "red", tests/fuzz/findings/): until the PLY header check rejects it, it runs by hand (label fuzz-open) and
-  # does not gate CI.
+  # Label fuzz gates CI (scripts/fuzz.sh runs ctest -L '^fuzz$'); a target whose known finding is not fixed
+  # yet would move to fuzz-open, which runs only by hand.
   set(label fuzz)
-  if(t STREQUAL "ply")
-    set(label fuzz-open)
-  endif()
   set_tests_properties(fuzz.${t} PROPERTIES LABELS ${label} TIMEOUT 600)
 endforeach()
