@@ -15,7 +15,7 @@ option(DEMOSEG_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DEMOSEG_BUILD_EXAMPLES "Build the example programs" ON)
 option(DEMOSEG_BUILD_BENCHMARKS "Build the benchmark executables" ON)
 option(DEMOSEG_WITH_KINECT "Build the optional demoseg::kinect adapter (libfreenect)" OFF)
-option(DEMOSEG_WITH_YOUBOT "Build the optional demoseg::youbot adapter (ROS 1)" OFF)
+option(DEMOSEG_WITH_YOUBOT "Build the optional demoseg::youbot adapter (ROS 1; reserved, builds nothing yet)" OFF)
 option(DEMOSEG_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -39,6 +39,18 @@ endif()
 
 include(DemosegDependencies)
 
+# ROS 1 (issue 10, docs/ros.md): on by default where Debian's ROS packages are found; the library core never
+# includes ROS, only the targets below do.
+include(DemosegRos)
+set(_demoseg_ros_targets "demoseg::ros, demoseg_node, 'demoseg export-rosbag' and the ros tests")
+option(DEMOSEG_WITH_ROS "Build the optional ROS 1 targets (${_demoseg_ros_targets})" ${DEMOSEG_ROS_FOUND})
+if(DEMOSEG_WITH_ROS AND NOT DEMOSEG_ROS_FOUND)
+  message(FATAL_ERROR "demoseg: DEMOSEG_WITH_ROS=ON but ROS 1 was not found (missing: ${DEMOSEG_ROS_MISSING}); "
+                      "install it with scripts/install-deps.sh or configure with -DDEMOSEG_WITH_ROS=OFF")
+elseif(NOT DEMOSEG_WITH_ROS)
+  message(STATUS "demoseg: ROS 1 off (${DEMOSEG_ROS_MISSING}); skipping ${_demoseg_ros_targets}")
+endif()
+
 # Relocatable install: the tool finds libdemoseg_* next to it in ../lib.
 file(RELATIVE_PATH _rel "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}")
 set(CMAKE_INSTALL_RPATH "$ORIGIN/${_rel}")
@@ -58,7 +70,10 @@ configure_file(cmake/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/demoseg
 add_subdirectory(src)
 
 if(DEMOSEG_WITH_YOUBOT)
-  message(STATUS "demoseg: DEMOSEG_WITH_YOUBOT is reserved; the youBot adapter is not implemented yet (issue 10)")
+  if(NOT DEMOSEG_WITH_ROS)
+    message(FATAL_ERROR "demoseg: DEMOSEG_WITH_YOUBOT needs DEMOSEG_WITH_ROS (the youBot driver speaks ROS 1)")
+  endif()
+  message(STATUS "demoseg: DEMOSEG_WITH_YOUBOT is reserved; the youBot ROS backend is not implemented yet (issue 10)")
 endif()
 
 if(DEMOSEG_BUILD_EXAMPLES)

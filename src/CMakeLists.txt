@@ -44,6 +44,10 @@ if(DEMOSEG_WITH_KINECT)
   add_subdirectory(kinect)  # demoseg::kinect, the optional libfreenect adapter
 endif()
 
+if(DEMOSEG_WITH_ROS)
+  add_subdirectory(ros)  # demoseg::ros and demoseg_node, the optional ROS 1 adapter (docs/ros.md)
+endif()
+
 if(DEMOSEG_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
