@@ -217,6 +217,11 @@ struct DemolitionLoop::Impl {
   std::function<void(const StepLog&)> callback;
   bool views = true;
   std::vector<robot::Capsule> designated;  // model frame
+  std::vector<std::vector<Eigen::Vector3d>> no_go;  // model frame, on the wall's face
+  std::vector<Eigen::Vector3d> waypoints;
+  std::function<void(const Snapshot&)> on_survey;
+  mutable std::vector<std::vector<std::pair<double, double>>> zones;  // per course: designatedZones()
+  mutable bool zones_valid = false;
 
   Pose T_base_cam, T_cam_base;
   Propagator prop;   // refined: every frame to the survey
@@ -547,10 +552,10 @@ struct DemolitionLoop::Impl {
 
   std::optional<planning::ArmQuery> reach(const planning::ArmPlanner& planner, const Pose& T_model_base,
                                           const ContactCheck& c, double* tilt_deg, Eigen::Vector3d* used,
-                                          bool* near = nullptr) const {
+                                          bool* near = nullptr, bool* designated_only = nullptr) const {
     const Pose T_base_model = T_model_base.inverse();
     const double dh = 0.5 * p.brick_size_m.y() - robot.model().params().tool.radius_m - 0.003;
-    bool any_clear = false;
+    bool any_clear = false, any_designated = false;
     planning::ArmQuery q;
     for (double tilt : p.approach_tilts_deg) {
       for (double off : {0.0, dh, -dh}) {
@@ -558,6 +563,10 @@ struct DemolitionLoop::Impl {
         Eigen::Vector3d contact;
         if (!tiltedContact(c.along_m, c.height_m + off, tilt, &contact)) continue;
         if (nearObstacle(contact)) continue;
+        if (designatedZone(contact, tilt)) {
+          any_designated = true;
+          continue;
+        }
         any_clear = true;
         q.contact = T_base_model * contact;
         const Eigen::Vector3d a = std::cos(tilt * kDeg) * (-wf.n) + std::sin(tilt * kDeg) * (-wf.u);
@@ -573,7 +582,129 @@ struct DemolitionLoop::Impl {
       }
     }
     if (near) *near = !any_clear;
+    if (designated_only) *designated_only = !any_clear && any_designated;
     return std::nullopt;
+  }
+
+  // Issue 8: a designated primitive may lie behind every brick its footprint on the face touches, and the
+  // loop knows the masonry unit and the courses' heights but not where a course's joints are: the brick that
+  // holds a tube's end may reach a whole unit beyond it. Per course, the along-wall extent of each designated
+  // footprint (tubes with their radius, no-go polygons) in that course's band.
+  const std::vector<std::vector<std::pair<double, double>>>& designatedZones() const {
+    if (zones_valid) return zones;
+    const double H = p.brick_size_m.y();
+    const int courses = std::max(1, int(std::ceil((wall_top_m + H) / H)));
+    zones.assign(std::size_t(courses), {});
+    for (int k = 0; k < courses; ++k) {
+      const double b0 = k * H, b1 = (k + 1) * H;
+      for (const robot::Capsule& c : designated) {
+        const Eigen::Vector2d A(wf.along(c.a), wf.height(c.a)), B(wf.along(c.b), wf.height(c.b));
+        const int n = std::max(2, int(std::ceil((B - A).norm() / 0.002)));
+        double lo = 1e9, hi = -1e9;
+        for (int i = 0; i <= n; ++i) {
+          const Eigen::Vector2d q = A + (B - A) * (double(i) / n);
+          const double dh = std::max({b0 - q.y(), 0.0, q.y() - b1});
+          if (dh >= c.radius) continue;
+          const double half = std::sqrt(c.radius * c.radius - dh * dh);
+          lo = std::min(lo, q.x() - half);
+          hi = std::max(hi, q.x() + half);
+        }
+        if (lo <= hi) zones[std::size_t(k)].emplace_back(lo, hi);
+      }
+      for (const auto& poly : no_go) {
+        // The polygon clipped to the course's band (Sutherland-Hodgman on its two edges).
+        std::vector<Eigen::Vector2d> pts;
+        for (const auto& v : poly) pts.emplace_back(wf.along(v), wf.height(v));
+        for (int side = 0; side < 2 && !pts.empty(); ++side) {
+          const auto inside = [&](const Eigen::Vector2d& q) { return side == 0 ? q.y() >= b0 : q.y() <= b1; };
+          const double edge = side == 0 ? b0 : b1;
+          std::vector<Eigen::Vector2d> out;
+          for (std::size_t i = 0; i < pts.size(); ++i) {
+            const Eigen::Vector2d& P = pts[i];
+            const Eigen::Vector2d& Q = pts[(i + 1) % pts.size()];
+            if (inside(P)) out.push_back(P);
+            if (inside(P) != inside(Q)) out.push_back(P + (Q - P) * ((edge - P.y()) / (Q.y() - P.y())));
+          }
+          pts = std::move(out);
+        }
+        if (pts.empty()) continue;
+        double lo = 1e9, hi = -1e9;
+        for (const auto& q : pts) {
+          lo = std::min(lo, q.x());
+          hi = std::max(hi, q.x());
+        }
+        zones[std::size_t(k)].emplace_back(lo, hi);
+      }
+    }
+    zones_valid = true;
+    return zones;
+  }
+
+  // Issue 8, item 7: a designated primitive must lie on the surveyed wall: within its extent (2 cm: the
+  // supervisor's way-points are well inside it) and on its plane (a tube's axis up to a brick's depth behind
+  // the face, a no-go polygon within 3 cm of it). Returns one message per primitive that is not.
+  std::vector<std::string> validateDesignated() const {
+    std::vector<std::string> bad;
+    const double tol = 0.02;
+    const auto mm = [](double v) { return std::to_string(int(std::lround(1000 * v))); };
+    const auto place = [&](const Eigen::Vector3d& q, double front_min, double front_max) -> std::string {
+      const double a = wf.along(q), h = wf.height(q), f = wf.front(q);
+      const std::string at = "(along " + mm(a) + " mm, height " + mm(h) + " mm, " + mm(-f) + " mm behind the face)";
+      if (!std::isfinite(a + h + f)) return "is not a finite point";
+      if (a < wall_left_m - tol || a > wall_right_m + tol || h < -tol || h > wall_top_m + tol) {
+        return at + " is outside the surveyed wall (along " + mm(wall_left_m) + ".." + mm(wall_right_m) +
+               " mm, height 0.." + mm(wall_top_m) + " mm)";
+      }
+      if (f < front_min || f > front_max) return at + " is off the wall's plane";
+      return {};
+    };
+    for (std::size_t i = 0; i < designated.size(); ++i) {
+      const robot::Capsule& c = designated[i];
+      const std::string what = "designated walled-in tube segment " + std::to_string(i);
+      if (!(c.radius > 0)) bad.push_back(what + ": radius " + std::to_string(c.radius) + " m is not positive");
+      for (const Eigen::Vector3d* q : {&c.a, &c.b}) {
+        const std::string why = place(*q, -(p.brick_size_m.z() + tol), tol);
+        if (!why.empty()) {
+          bad.push_back(what + ": its end " + why);
+          break;
+        }
+      }
+    }
+    for (std::size_t i = 0; i < no_go.size(); ++i) {
+      const std::string what = "designated no-go region " + std::to_string(i);
+      if (no_go[i].size() < 3) {
+        bad.push_back(what + ": " + std::to_string(no_go[i].size()) + " corners, a region needs 3");
+        continue;
+      }
+      for (std::size_t k = 0; k < no_go[i].size(); ++k) {
+        const std::string why = place(no_go[i][k], -0.03, 0.03);
+        if (!why.empty()) {
+          bad.push_back(what + ": corner " + std::to_string(k) + " " + why);
+          break;
+        }
+      }
+    }
+    return bad;
+  }
+
+  // Whether the tool, pushing at `contact` with `tilt_deg`, may enter a brick a designated primitive lies
+  // behind: its footprint on the face (the section r / cos(tilt) high, plus the slide of a tilted push) must
+  // be a brick's width clear of every designated extent in each course it overlaps.
+  bool designatedZone(const Eigen::Vector3d& contact, double tilt_deg) const {
+    if (designated.empty() && no_go.empty()) return false;
+    const double H = p.brick_size_m.y(), W = p.brick_size_m.x(), r = robot.model().params().tool.radius_m;
+    const double t = std::abs(tilt_deg) * kDeg, section = r / std::cos(t), slide = p.push_depth_m * std::sin(t);
+    const double m = 0.003;  // the simulator's contact tolerance and a little more
+    const double a = wf.along(contact), h = wf.height(contact);
+    const double a0 = a - r - m, a1 = a + r + m;
+    const double h0 = h - section - (tilt_deg > 0 ? slide : 0.0) - m, h1 = h + section + (tilt_deg < 0 ? slide : 0.0) + m;
+    const auto& z = designatedZones();
+    for (int k = std::max(0, int(std::floor(h0 / H))); k <= int(std::floor(h1 / H)) && k < int(z.size()); ++k) {
+      for (const auto& [lo, hi] : z[std::size_t(k)]) {
+        if (a1 > lo - W && a0 < hi + W) return true;
+      }
+    }
+    return false;
   }
 
   bool nearObstacle(const Eigen::Vector3d& c) const {
@@ -616,10 +747,10 @@ struct DemolitionLoop::Impl {
     }
     double tilt = 0;
     Eigen::Vector3d used;
-    bool near = false;
-    auto q = reach(planner, T_model_base, c, &tilt, &used, &near);
+    bool near = false, designated_only = false;
+    auto q = reach(planner, T_model_base, c, &tilt, &used, &near, &designated_only);
     if (!q) {
-      c.status = near ? "obstacle" : "unreachable";
+      c.status = near ? (designated_only ? "designated" : "obstacle") : "unreachable";
       return std::nullopt;
     }
     c.status = "ok";
@@ -862,6 +993,16 @@ struct DemolitionLoop::Impl {
       rep.message = std::string("survey: ") + e.what();
       return rep;
     }
+    if (on_survey) on_survey(last.snap);  // the designation episode (issue 8), before anything is planned
+    rep.designation_rejected = validateDesignated();
+    if (!rep.designation_rejected.empty()) {
+      // A constraint the robot cannot place on the wall is neither used nor dropped: the supervisor designates
+      // again before anything is pushed.
+      rep.status = "designation_rejected";
+      rep.message = rep.designation_rejected.front();
+      if (rep.designation_rejected.size() > 1) rep.message += " (and " + std::to_string(rep.designation_rejected.size() - 1) + " more)";
+      return finish(rep);
+    }
     const int columns = int(std::ceil((wall_right_m - wall_left_m) / p.brick_size_m.x()));
     const int max_pushes = p.max_pushes > 0 ? p.max_pushes : 3 * columns * int(rowHeights().size());
     const change::ChangeDetector detector;
@@ -973,6 +1114,7 @@ struct DemolitionLoop::Impl {
   // Back to the survey pose for a last look at the whole wall.
   DemolitionReport& finish(DemolitionReport& rep) {
     if (truth) rep.true_progress = truth->trueProgress();
+    rep.designated = Designated{designated, no_go, waypoints};
     const Pose target = T_cam_base;  // the survey pose, model frame
     std::string why;
     for (int it = 0; it < 2; ++it) {
@@ -996,7 +1138,16 @@ void DemolitionLoop::onStep(std::function<void(const StepLog&)> callback, bool v
 
 void DemolitionLoop::addDesignatedObstacles(const std::vector<robot::Capsule>& capsules) {
   impl_->designated.insert(impl_->designated.end(), capsules.begin(), capsules.end());
+  impl_->zones_valid = false;
 }
+
+void DemolitionLoop::addDesignated(const Designated& d) {
+  addDesignatedObstacles(d.tubes);
+  impl_->no_go.insert(impl_->no_go.end(), d.no_go.begin(), d.no_go.end());
+  impl_->waypoints.insert(impl_->waypoints.end(), d.waypoints.begin(), d.waypoints.end());
+}
+
+void DemolitionLoop::onSurvey(std::function<void(const Snapshot&)> callback) { impl_->on_survey = std::move(callback); }
 
 DemolitionReport DemolitionLoop::run() {
   try {

@@ -74,6 +74,7 @@ DemolitionSummary summarize(const DemolitionReport& r, const GroundTruth* truth)
     s.demolished_fraction = s.removable_bricks > 0 ? double(s.demolished_bricks) / s.removable_bricks : 0.0;
     s.true_progress = truth->trueProgress();
     s.collisions = truth->collisions();
+    s.walled_in_pushes = truth->walledInPushes();
   }
   if (r.approach.true_error_m) s.approach_true_error_m = *r.approach.true_error_m;
   if (r.approach.true_error_deg) s.approach_true_error_deg = *r.approach.true_error_deg;
@@ -145,18 +146,30 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
       j["true"] = {{"pushed", st.truth->pushed},
                    {"fallen", st.truth->fallen},
                    {"blocked", st.truth->blocked},
+                   {"walled_in", st.truth->walled_in},
                    {"area_m2", st.truth->removed_area_m2}};
     }
     if (st.true_progress) j["true_progress"] = *st.true_progress;
     steps.push_back(j);
   }
   log["steps"] = steps;
+  const auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+  nlohmann::json tubes = nlohmann::json::array(), regions = nlohmann::json::array(), wps = nlohmann::json::array();
+  for (const auto& c : r.designated.tubes) tubes.push_back({{"a", v3(c.a)}, {"b", v3(c.b)}, {"radius", c.radius}});
+  for (const auto& poly : r.designated.no_go) {
+    nlohmann::json v = nlohmann::json::array();
+    for (const auto& q : poly) v.push_back(v3(q));
+    regions.push_back(v);
+  }
+  for (const auto& w : r.designated.waypoints) wps.push_back(v3(w));
+  log["designated"] = {{"tubes", tubes}, {"no_go", regions}, {"waypoints", wps}, {"rejected", r.designation_rejected}};
   writeText("log.json", log.dump(1) + "\n");
   // summary.json: the figures of the issue.
   const auto opt = [](double v) { return v < 0 ? nlohmann::json() : nlohmann::json(v); };
   nlohmann::json sum = {{"status", s.status},
                         {"message", s.message},
                         {"collisions", s.collisions},
+                        {"walled_in_pushes", s.walled_in_pushes < 0 ? nlohmann::json() : nlohmann::json(s.walled_in_pushes)},
                         {"removable_bricks", s.removable_bricks < 0 ? nlohmann::json() : nlohmann::json(s.removable_bricks)},
                         {"demolished_bricks", s.demolished_bricks < 0 ? nlohmann::json() : nlohmann::json(s.demolished_bricks)},
                         {"demolished_fraction", s.demolished_fraction},
@@ -198,6 +211,15 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
   md += "Status: **" + s.status + "** (" + s.message + ")\n\n";
   md += "| figure | value | target |\n|---|---|---|\n";
   md += "| collisions | " + std::to_string(s.collisions) + " | 0 |\n";
+  if (s.walled_in_pushes > 0 || !r.designated.tubes.empty()) {
+    md += "| of which pushes in front of a walled-in tube | " + std::to_string(s.walled_in_pushes) + " | 0 |\n";
+  }
+  if (!r.designated.tubes.empty() || !r.designated.no_go.empty()) {
+    md += "| designated: tube segments / no-go regions / way-points | " + std::to_string(r.designated.tubes.size()) +
+          " / " + std::to_string(r.designated.no_go.size()) + " / " + std::to_string(r.designated.waypoints.size()) +
+          " |  |\n";
+  }
+  for (const auto& m : r.designation_rejected) md += "| designation refused | " + m + " |  |\n";
   if (s.removable_bricks >= 0) {
     md += "| bricks demolished / removable | " + std::to_string(s.demolished_bricks) + " / " +
           std::to_string(s.removable_bricks) + " (" + fmt(100 * s.demolished_fraction, 1) + " %) | >= 95 % |\n";

@@ -33,7 +33,8 @@ struct SimRobot::Impl {
   robot::YoubotModel model;
   sim::BasePose start;
   std::unique_ptr<sim::Robot> base;
-  int snapshots = 0, pushes = 0, collisions = 0;
+  int snapshots = 0, pushes = 0, collisions = 0, walled_in_pushes = 0;
+  std::vector<Eigen::Vector3d> tips;  // world, the deepest point of every push
   PushTruth last;
   double removed_area_m2 = 0;
 
@@ -183,8 +184,21 @@ ArmExecution SimRobot::executeArm(const std::vector<robot::JointVector>& path,
   s.last.pushed = int(out.pushed.size());
   s.last.fallen = int(out.fallen.size());
   s.last.blocked = int(out.blocked.size());
+  s.last.walled_in = int(out.walled_in.size());
   s.last.removed_area_m2 = out.removed_front_area_m2;
   s.removed_area_m2 += out.removed_front_area_m2;
+  s.tips.push_back(tip_world);
+  if (!out.walled_in.empty()) {
+    // The tool went into a brick with a walled-in tube behind its face (issue 8): it hit the tube.
+    const sim::Brick& b = s.world.bricks()[out.walled_in.front()];
+    ex.collision = true;
+    ex.completed = false;
+    ex.what = "tool vs walled-in tube " + std::to_string(b.walled_in) + " (behind brick " + std::to_string(b.id) +
+              ", course " + std::to_string(b.course) + ")";
+    ++s.collisions;
+    ++s.walled_in_pushes;
+    return ex;
+  }
   // Back to park the same way, in the changed world (a brick that fell could now be in the way).
   const robot::CollisionChecker back(s.model, s.trueEnvironment({}), touch);
   std::vector<robot::JointVector> ret;
@@ -211,7 +225,7 @@ Plane SimRobot::trueWallPlane() const { return impl_->world.truePlane(); }
 
 int SimRobot::removableBricks() const {
   int n = 0;
-  for (const sim::Brick& b : impl_->world.bricks()) n += b.fixed_by_tube ? 0 : 1;
+  for (const sim::Brick& b : impl_->world.bricks()) n += b.fixed_by_tube || b.walled_in >= 0 ? 0 : 1;
   return n;
 }
 
@@ -222,6 +236,15 @@ int SimRobot::demolishedBricks() const {
 }
 
 int SimRobot::collisions() const { return impl_->collisions; }
+int SimRobot::walledInPushes() const { return impl_->walled_in_pushes; }
+const std::vector<Eigen::Vector3d>& SimRobot::pushTips() const { return impl_->tips; }
+
+sim::DesignationEpisode SimRobot::designationEpisode(const sim::DesignationParams& params, bool no_go_region) const {
+  sim::DesignationParams p = params;
+  p.kinect = impl_->params.kinect;
+  // The episode's draws (supervisor, laser, script, sensor) come from streams of their own purposes.
+  return sim::DesignationEpisode(impl_->params.seed, impl_->world, impl_->base->trueCamera(), p, no_go_region);
+}
 const sim::MockupScenario& SimRobot::world() const { return impl_->world; }
 const sim::BasePose& SimRobot::startPose() const { return impl_->start; }
 

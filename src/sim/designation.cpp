@@ -26,19 +26,9 @@ constexpr double kShininess = 25.0;   // Blinn-Phong exponent: a streak a few pi
 constexpr double kRefBeam_m = 0.00225;
 constexpr double kRefFootprint_m = 1.5 / 580.0;
 
-// Way-points must lie this far inside the wall's outline and this far beyond a visible tube's surface.
-constexpr double kTargetMarginEdge_m = 0.035;
-constexpr double kTargetMarginTube_m = 0.03;
-
 double minJerk(double s) {
   s = std::clamp(s, 0.0, 1.0);
   return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
-}
-
-double pointSegment2(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
-  return (a + t * ab - p).norm();
 }
 
 }  // namespace
@@ -91,19 +81,6 @@ void DesignationParams::validate() const {
   kinect.validate();
 }
 
-std::vector<Cylinder> WalledInTube::cylinders() const {
-  std::vector<Cylinder> out;
-  for (std::size_t i = 1; i < axis.size(); ++i) {
-    Cylinder c;
-    c.point = 0.5 * (axis[i - 1] + axis[i]);
-    c.direction = (axis[i] - axis[i - 1]).normalized();
-    c.length = (axis[i] - axis[i - 1]).norm();
-    c.radius = radius_m;
-    out.push_back(c);
-  }
-  return out;
-}
-
 // ---- the static scene -------------------------------------------------------------------------------------
 
 namespace {
@@ -118,55 +95,9 @@ DesignationScenario::DesignationScenario(std::uint64_t seed, const DesignationPa
     : mockup_(seed, designationMockup(params)) {
   params.validate();
   Rng rng = Rng::stream(seed, kLayoutStream);
-  const MockupParams& mp = mockup_.params();
-  const double depth = 0.5 * mp.brick_depth_m;  // the axis in the middle of the bricks
-  // One or two walled-in tubes: a horizontal run, a vertical run or an L (horizontal, then up or down). Their
-  // corners are where the supervisor will point, so they must be good targets; the runs between may pass
-  // behind the visible tubes (services cross).
+  // One or two walled-in tubes: a horizontal run, a vertical run or an L (horizontal, then up or down).
   const int count = rng.bernoulli(0.5) ? 2 : 1;
-  for (int attempt = 0; attempt < 2000 && static_cast<int>(walled_in_.size()) < count; ++attempt) {
-    const int kind = static_cast<int>(rng.uniformInt(0, 2));
-    std::vector<Eigen::Vector2d> corners;
-    if (kind == 0) {
-      const double y = rng.uniform(-0.37, -0.035), len = rng.uniform(0.2, 0.45), x0 = rng.uniform(-0.3, 0.3 - len);
-      corners = {{x0, y}, {x0 + len, y}};
-    } else if (kind == 1) {
-      const double x = rng.uniform(-0.3, 0.3), len = rng.uniform(0.2, 0.33), y0 = rng.uniform(-0.37, -0.035 - len);
-      corners = {{x, y0}, {x, y0 + len}};
-    } else {
-      const double y = rng.uniform(-0.37, -0.035), lx = rng.uniform(0.12, 0.3), x0 = rng.uniform(-0.3, 0.3 - lx);
-      const double ly = rng.uniform(0.1, 0.25) * (rng.bernoulli(0.5) ? 1 : -1);
-      corners = {{x0, y}, {x0 + lx, y}, {x0 + lx, y + ly}};
-    }
-    bool ok = true;
-    for (const auto& c : corners) ok = ok && targetClear(c.x(), c.y());
-    for (const auto& other : walled_in_)
-      for (const auto& a : other.axis)
-        for (const auto& c : corners) ok = ok && (Eigen::Vector2d(a.x(), a.y()) - c).norm() > 0.06;
-    if (!ok) continue;
-    WalledInTube t;
-    t.id = static_cast<int>(walled_in_.size());
-    t.radius_m = rng.uniform(0.006, 0.010);
-    t.depth_m = depth;
-    for (const auto& c : corners) t.axis.emplace_back(c.x(), c.y(), depth);
-    for (const Brick& b : mockup_.bricks()) {
-      bool in_front = false;
-      for (std::size_t i = 1; i < t.axis.size(); ++i) {
-        const Eigen::Vector2d a(t.axis[i - 1].x(), t.axis[i - 1].y()), e(t.axis[i].x(), t.axis[i].y());
-        // The brick's face rectangle comes within the tube's radius of its axis (a 2D box-segment test by
-        // sampling the segment at 2 mm).
-        const int n = std::max(2, static_cast<int>((e - a).norm() / 0.002));
-        for (int s = 0; s <= n && !in_front; ++s) {
-          const Eigen::Vector2d q = a + (e - a) * (static_cast<double>(s) / n);
-          const double dx = std::max({b.min.x() - q.x(), 0.0, q.x() - b.max.x()});
-          const double dy = std::max({b.min.y() - q.y(), 0.0, q.y() - b.max.y()});
-          in_front = std::hypot(dx, dy) < t.radius_m;
-        }
-      }
-      if (in_front) t.bricks_in_front.push_back(b.id);
-    }
-    walled_in_.push_back(t);
-  }
+  walled_in_ = layoutWalledInTubes(mockup_, count, 0.3, 0.37, rng);
   if (walled_in_.empty()) throw DataError("sim::DesignationScenario: no walled-in tube layout found (seed " + std::to_string(seed) + ")");
   // A red toolbox on the floor beside the wall: saturated red, the colour of a red laser's halo.
   toolbox_.min = Eigen::Vector3d(0.45, -0.18, -0.38);
@@ -179,19 +110,7 @@ DesignationScenario::DesignationScenario(std::uint64_t seed, const DesignationPa
   scene_.build();
 }
 
-bool DesignationScenario::targetClear(double x, double y) const {
-  const MockupParams& p = mockup_.params();
-  // Courses alternate by a quarter brick: the full-course outline is 0.25 w narrower on each side.
-  const double half_w = 0.5 * p.bricks_per_course * p.brick_width_m - 0.25 * p.brick_width_m;
-  const double height = p.courses * p.brick_height_m;
-  if (std::abs(x) > half_w - kTargetMarginEdge_m || y > -kTargetMarginEdge_m || y < -height + kTargetMarginEdge_m) return false;
-  for (const Tube& t : mockup_.tubes()) {
-    const Cylinder& c = t.cylinder;
-    const Eigen::Vector3d a = c.point - 0.5 * c.length * c.direction, b = c.point + 0.5 * c.length * c.direction;
-    if (pointSegment2({x, y}, {a.x(), a.y()}, {b.x(), b.y()}) < c.radius + kTargetMarginTube_m) return false;
-  }
-  return true;
-}
+bool DesignationScenario::targetClear(double x, double y) const { return designationTargetClear(mockup_, x, y); }
 
 StepRecord DesignationScenario::advance(int frame, const BasePose&, Rng&) {
   StepRecord r;
@@ -234,8 +153,33 @@ struct Phase {
 }  // namespace
 
 DesignationEpisode::DesignationEpisode(std::uint64_t seed, int frames, const DesignationParams& params)
-    : params_(params), seed_(seed), scenario_(seed, params) {
+    : params_(params), seed_(seed), own_(std::make_shared<const DesignationScenario>(seed, params)) {
   if (frames <= 0) throw ParameterError("sim::DesignationEpisode: frames must be > 0");
+  wall_ = &own_->mockup();
+  scene_ = &own_->scene();
+  tubes_ = &own_->walledInTubes();
+  Robot robot(own_->robotParams(), own_->startPose(), Rng::stream(seed, kSensorStream, 999));
+  T_world_camera_ = robot.trueCamera();
+  setUp(frames, true);
+}
+
+DesignationEpisode::DesignationEpisode(std::uint64_t seed, const MockupScenario& wall, const Pose& T_world_camera,
+                                       const DesignationParams& params, bool no_go_region)
+    : params_(params), seed_(seed), wall_(&wall), scene_(&wall.scene()), tubes_(&wall.walledInTubes()) {
+  params.validate();
+  if (wall.walledInTubes().empty()) throw ParameterError("sim::DesignationEpisode: the wall has no walled-in tube to designate");
+  T_world_camera_ = T_world_camera;
+  setUp(0, no_go_region);
+}
+
+const DesignationScenario& DesignationEpisode::scenario() const {
+  if (!own_) throw DataError("sim::DesignationEpisode::scenario: this episode runs on a given wall, not its own scenario");
+  return *own_;
+}
+
+void DesignationEpisode::setUp(int frames, bool no_go_region) {
+  const DesignationParams& params = params_;
+  const std::uint64_t seed = seed_;
   Rng layout = Rng::stream(seed, kScriptStream, 0);
   laser_ = params.laser == 1 ? LaserColour::Green532
            : params.laser == 0 ? LaserColour::Red650
@@ -243,11 +187,9 @@ DesignationEpisode::DesignationEpisode(std::uint64_t seed, int frames, const Des
   const double side = layout.bernoulli(0.5) ? 1.0 : -1.0;
   hand_ = Eigen::Vector3d(side * layout.uniform(0.4, 0.9), -layout.uniform(1.1, 1.5),
                           -layout.uniform(params.supervisor_min_m, params.supervisor_max_m));
-  Robot robot(scenario_.robotParams(), scenario_.startPose(), Rng::stream(seed, kSensorStream, 999));
-  T_world_camera_ = robot.trueCamera();
   for (int i = 0; i < params.depth_variants; ++i) {
     Rng sensor = Rng::stream(seed, kSensorStream, static_cast<std::uint64_t>(i));
-    RenderedFrame f = renderKinect(scenario_.scene(), T_world_camera_, params.kinect, sensor);
+    RenderedFrame f = renderKinect(*scene_, T_world_camera_, params.kinect, sensor);
     if (i == 0) {
       background_ = std::move(f.rgb);
       labels_ = std::move(f.labels);
@@ -256,7 +198,7 @@ DesignationEpisode::DesignationEpisode(std::uint64_t seed, int frames, const Des
   }
   if (params.distractors) addSpecularHighlights();
   Rng script_rng = Rng::stream(seed, kScriptStream, 1);
-  script(script_rng, frames);
+  script(script_rng, frames, no_go_region);
 }
 
 void DesignationEpisode::addSpecularHighlights() {
@@ -268,7 +210,7 @@ void DesignationEpisode::addSpecularHighlights() {
       // Only the tubes are glossy; the renderer's colours are recomputed nowhere else.
       Hit hit;
       const Eigen::Vector3d d = R * Eigen::Vector3d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0).normalized();
-      if (!scenario_.scene().intersect(Ray{C, d}, 0.0, 50.0, &hit) || hit.label != kObstacle) continue;
+      if (!(*scene_).intersect(Ray{C, d}, 0.0, 50.0, &hit) || hit.label != kObstacle) continue;
       const Eigen::Vector3d h = (kToLight - d).normalized();
       const double spec = kSpecular * std::pow(std::max(0.0, hit.normal.dot(h)), kShininess);
       for (int c = 0; c < 3; ++c) {
@@ -279,9 +221,11 @@ void DesignationEpisode::addSpecularHighlights() {
   }
 }
 
-void DesignationEpisode::script(Rng& rng, int frames) {
+void DesignationEpisode::script(Rng& rng, int frames, bool no_go_region) {
   const DesignationParams& p = params_;
-  const double duration = frames / p.frame_rate_hz;
+  // frames <= 0: one pass over what is to be designated, and the frames it takes.
+  const bool one_pass = frames <= 0;
+  const double duration = one_pass ? 1e9 : frames / p.frame_rate_hz;
   std::vector<Phase> phases;
   double t = 0;
   auto push = [&](Phase ph, double len) {
@@ -306,13 +250,13 @@ void DesignationEpisode::script(Rng& rng, int frames) {
     std::vector<Eigen::Vector2d> targets;
   };
   std::vector<Plan> plans;
-  for (const auto& tube : scenario_.walledInTubes()) {
+  for (const auto& tube : *tubes_) {
     Plan pl{false, tube.id, {}};
     for (const auto& a : tube.axis) pl.targets.emplace_back(a.x(), a.y());
     if (rng.bernoulli(0.5)) std::reverse(pl.targets.begin(), pl.targets.end());
     plans.push_back(pl);
   }
-  for (int attempt = 0; attempt < 5000; ++attempt) {
+  for (int attempt = 0; no_go_region && attempt < 5000; ++attempt) {
     const Eigen::Vector2d c(rng.uniform(-0.25, 0.25), rng.uniform(-0.33, -0.07));
     const double a = rng.uniform(0.04, 0.09), b = rng.uniform(0.035, 0.07);
     const int n = rng.bernoulli(0.3) ? 3 : 4;
@@ -323,7 +267,7 @@ void DesignationEpisode::script(Rng& rng, int frames) {
       poly.emplace_back(c.x() + a * std::cos(ang), c.y() + b * std::sin(ang));
     }
     bool ok = true;
-    for (const auto& q : poly) ok = ok && scenario_.targetClear(q.x(), q.y());
+    for (const auto& q : poly) ok = ok && designationTargetClear(*wall_, q.x(), q.y());
     for (const auto& pl : plans)
       for (const auto& tq : pl.targets)
         for (const auto& q : poly) ok = ok && (tq - q).norm() > 0.05;
@@ -337,7 +281,7 @@ void DesignationEpisode::script(Rng& rng, int frames) {
 
   push(Phase{}, rng.uniform(0.5, 1.0));  // pointer off at the start
   Eigen::Vector2d at = Eigen::Vector2d::Zero();
-  for (std::size_t s = 0; t < duration; ++s) {
+  for (std::size_t s = 0; one_pass ? s < plans.size() : t < duration; ++s) {
     const Plan& pl = plans[s % plans.size()];
     SequenceTruth seq;
     seq.closed = pl.closed;
@@ -351,7 +295,7 @@ void DesignationEpisode::script(Rng& rng, int frames) {
     at.y() = std::clamp(at.y(), -0.38, -0.03);
     // Holds (switching on, pauses) are on the bricks: a spot resting on a tube's specular highlight merges
     // with it into one clipped streak, which no single-frame detector can split (docs/hri.md, known limits).
-    for (int tries = 0; tries < 50 && !scenario_.targetClear(at.x(), at.y()); ++tries) {
+    for (int tries = 0; tries < 50 && !designationTargetClear(*wall_, at.x(), at.y()); ++tries) {
       const double a2 = rng.uniform(0, 2 * kPi), o2 = rng.uniform(0.08, 0.15);
       at = pl.targets.front() + o2 * Eigen::Vector2d(std::cos(a2), std::sin(a2));
     }
@@ -366,7 +310,7 @@ void DesignationEpisode::script(Rng& rng, int frames) {
       if ((target - from).norm() > 0.12 && rng.bernoulli(0.4)) {
         const Eigen::Vector2d dir = (target - from).normalized(), perp(-dir.y(), dir.x());
         const Eigen::Vector2d m = from + rng.uniform(0.4, 0.6) * (target - from) + rng.uniform(-0.03, 0.03) * perp;
-        bool clear = scenario_.targetClear(m.x(), m.y());
+        bool clear = designationTargetClear(*wall_, m.x(), m.y());
         for (const auto& q : pl.targets) clear = clear && (q - m).norm() > 0.05;
         if (clear) {
           moveTo(at, m);
@@ -422,6 +366,7 @@ void DesignationEpisode::script(Rng& rng, int frames) {
     sequences_.push_back(seq);
   }
 
+  if (one_pass) frames = static_cast<int>(std::ceil(t * p.frame_rate_hz));
   // Per frame: the tremor (AR(1) per axis), the beam, where it hits, whether the camera sees it.
   Rng tremor = Rng::stream(seed_, kTremorStream);
   const double rho = p.tremor_correlation, innov = p.tremor_rms_rad * std::sqrt(1.0 - rho * rho);
@@ -443,7 +388,7 @@ void DesignationEpisode::script(Rng& rng, int frames) {
     const Eigen::Vector3d e1 = dir.cross(Eigen::Vector3d::UnitY()).normalized(), e2 = dir.cross(e1);
     const Eigen::Vector3d beam = (dir + jitter.x() * e1 + jitter.y() * e2).normalized();
     Hit hit;
-    if (!scenario_.scene().intersect(Ray{hand_, beam}, 0.0, 50.0, &hit)) continue;
+    if (!(*scene_).intersect(Ray{hand_, beam}, 0.0, 50.0, &hit)) continue;
     st.on = true;
     st.dwell = cur.dwell;
     st.pause = cur.pause;
@@ -453,7 +398,7 @@ void DesignationEpisode::script(Rng& rng, int frames) {
     st.pixel = Eigen::Vector2d(cam.fx * st.camera.x() / st.camera.z() + cam.cx, cam.fy * st.camera.y() / st.camera.z() + cam.cy);
     if (st.pixel.x() < 0 || st.pixel.y() < 0 || st.pixel.x() > cam.width - 1 || st.pixel.y() > cam.height - 1) continue;
     const Eigen::Vector3d to = st.world - C;
-    st.visible = !scenario_.scene().occluded(Ray{C, to.normalized()}, 0.0, to.norm() - 2e-3);
+    st.visible = !(*scene_).occluded(Ray{C, to.normalized()}, 0.0, to.norm() - 2e-3);
   }
   // When each dwell began, by the dwell's own definition applied to the true spot (tremor included): the
   // earliest frame from which, up to the hand's arrival, the spot stays within R of the target apart from
@@ -478,7 +423,7 @@ void DesignationEpisode::script(Rng& rng, int frames) {
       if (q.dwell == d.index && q.kind == Phase::Hold) hold = &q;
     const Eigen::Vector3d dir = (Eigen::Vector3d(hold->a.x(), hold->a.y(), 0.0) - hand_).normalized();
     Hit hit;
-    d.target_world = scenario_.scene().intersect(Ray{hand_, dir}, 0.0, 50.0, &hit) ? Eigen::Vector3d(hand_ + hit.t * dir)
+    d.target_world = (*scene_).intersect(Ray{hand_, dir}, 0.0, 50.0, &hit) ? Eigen::Vector3d(hand_ + hit.t * dir)
                                                                                   : Eigen::Vector3d(hold->a.x(), hold->a.y(), 0.0);
     d.target_camera = T_cw * d.target_world;
     d.enter_s = d.start_s;
@@ -518,11 +463,11 @@ std::string DesignationEpisode::sceneJson() const {
   ctx.seed = seed_;
   ctx.frames = frames();
   ctx.kinect = params_.kinect;
-  ctx.robot = scenario_.robotParams();
+  ctx.robot = scenario().robotParams();
   std::vector<StepRecord> steps(1);
-  ctx.true_base.push_back(scenario_.startPose());
-  ctx.odometry_base.push_back(scenario_.startPose());
-  nlohmann::json j = nlohmann::json::parse(scenario_.sceneJson(ctx, steps));
+  ctx.true_base.push_back(scenario().startPose());
+  ctx.odometry_base.push_back(scenario().startPose());
+  nlohmann::json j = nlohmann::json::parse(scenario().sceneJson(ctx, steps));
   nlohmann::json d;
   d["frame_rate_hz"] = params_.frame_rate_hz;
   d["laser"] = laser_ == LaserColour::Red650 ? "red" : "green";

@@ -152,6 +152,18 @@ MockupScenario::MockupScenario(std::uint64_t seed, const MockupParams& p) : para
   room({1.6, -2.5, -3.1}, {1.7, 0.0, back + 0.1}, plaster);           // right wall
   room({-1.7, -2.55, -3.1}, {1.7, -2.5, back + 0.1}, {232, 232, 232});  // ceiling
   room({-1.7, -2.5, -3.1}, {1.7, 0.0, -3.0}, plaster);                // wall behind the robot
+  if (p.walled_in_tubes > 0) {
+    // Their own stream: the rest of the wall is the same with or without them.
+    Rng rng = Rng::stream(seed, 0xD1A1);
+    const double half_w = 0.5 * p.bricks_per_course * w - (p.running_bond ? 0.25 * w : 0.0);
+    walled_in_ = layoutWalledInTubes(*this, p.walled_in_tubes, half_w - 0.035, p.wallHeight() - 0.035, rng, 2);
+    if (static_cast<int>(walled_in_.size()) < p.walled_in_tubes) {
+      throw DataError("sim::MockupScenario: no layout for " + std::to_string(p.walled_in_tubes) +
+                      " walled-in tube(s) on this wall (seed " + std::to_string(seed) + ")");
+    }
+    for (const WalledInTube& t : walled_in_)
+      for (int id : t.bricks_in_front) bricks_[id].walled_in = t.id;
+  }
   rebuildScene();
 }
 
@@ -191,7 +203,7 @@ RobotParams MockupScenario::robotParams() const {
 
 bool MockupScenario::supported(int id, int ignoring) const {
   const Brick& b = bricks_[id];
-  if (b.course == 0 || b.fixed_by_tube) return true;
+  if (b.course == 0 || b.fixed_by_tube || b.walled_in >= 0) return true;
   for (const Brick& s : bricks_) {
     if (s.course != b.course - 1 || s.id == ignoring || !present(s.id)) continue;
     if (overlap(s.min.x(), s.max.x(), b.min.x(), b.max.x()) > kContact_m) return true;
@@ -201,7 +213,7 @@ bool MockupScenario::supported(int id, int ignoring) const {
 
 bool MockupScenario::removable(int id, const BasePose& base) const {
   const Brick& b = bricks_[id];
-  if (!present(id) || b.fixed_by_tube) return false;
+  if (!present(id) || b.fixed_by_tube || b.walled_in >= 0) return false;
   if (std::abs(b.centre().x() - base.x) > params_.reach_m) return false;
   // The wooden bricks stay put when a neighbour is pushed out (friction), but one with nothing left under
   // it would fall: such pushes are not planned.
@@ -302,7 +314,9 @@ PushOutcome MockupScenario::push(const Eigen::Vector3d& tip, double tool_radius_
   for (int id : hit) {
     const Brick& b = bricks_[id];
     if (tip.z() < b.min.z() + min_penetration_m || tip.z() > b.max.z() + tool_radius_m) continue;
-    (b.fixed_by_tube ? out.blocked : out.pushed).push_back(b.id);
+    // A walled-in tube holds its bricks as clamps do, and the tool that pushes one hits the tube.
+    (b.fixed_by_tube || b.walled_in >= 0 ? out.blocked : out.pushed).push_back(b.id);
+    if (b.walled_in >= 0) out.walled_in.push_back(b.id);
   }
   for (int id : out.pushed) bricks_[id].removed_at_frame = frame;
   // Bricks resting on nothing fall; each fall can leave the course above without support.
@@ -343,6 +357,7 @@ std::string MockupScenario::sceneJson(const SceneContext& ctx, const std::vector
                         {"min", detail::vec3(b.min)},
                         {"max", detail::vec3(b.max)},
                         {"fixed_by_tube", b.fixed_by_tube}};
+    if (b.walled_in >= 0) e["walled_in_tube"] = b.walled_in;
     // Only removals that happened within the run's frames are ground truth of this dataset.
     e["removed_at_frame"] = b.removed_at_frame >= 0 && b.removed_at_frame < ctx.frames ? nlohmann::json(b.removed_at_frame)
                                                                                         : nlohmann::json(nullptr);
@@ -350,6 +365,104 @@ std::string MockupScenario::sceneJson(const SceneContext& ctx, const std::vector
   }
   j["bricks"] = bricks;
   return j.dump(1) + "\n";
+}
+
+std::vector<Cylinder> WalledInTube::cylinders() const {
+  std::vector<Cylinder> out;
+  for (std::size_t i = 1; i < axis.size(); ++i) {
+    Cylinder c;
+    c.point = 0.5 * (axis[i - 1] + axis[i]);
+    c.direction = (axis[i] - axis[i - 1]).normalized();
+    c.length = (axis[i] - axis[i - 1]).norm();
+    c.radius = radius_m;
+    out.push_back(c);
+  }
+  return out;
+}
+
+namespace {
+// Way-points must lie this far inside the wall's outline and this far beyond a visible tube's surface.
+constexpr double kTargetMarginEdge_m = 0.035;
+constexpr double kTargetMarginTube_m = 0.03;
+
+double pointSegment2(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+  return (a + t * ab - p).norm();
+}
+}  // namespace
+
+bool designationTargetClear(const MockupScenario& wall, double x, double y) {
+  const MockupParams& p = wall.params();
+  // Courses alternate by a quarter brick: the full-course outline is 0.25 w narrower on each side.
+  const double half_w = 0.5 * p.bricks_per_course * p.brick_width_m - (p.running_bond ? 0.25 * p.brick_width_m : 0.0);
+  const double height = p.courses * p.brick_height_m;
+  if (std::abs(x) > half_w - kTargetMarginEdge_m || y > -kTargetMarginEdge_m || y < -height + kTargetMarginEdge_m) return false;
+  for (const Tube& t : wall.tubes()) {
+    const Cylinder& c = t.cylinder;
+    const Eigen::Vector3d a = c.point - 0.5 * c.length * c.direction, b = c.point + 0.5 * c.length * c.direction;
+    if (pointSegment2({x, y}, {a.x(), a.y()}, {b.x(), b.y()}) < c.radius + kTargetMarginTube_m) return false;
+  }
+  return true;
+}
+
+std::vector<WalledInTube> layoutWalledInTubes(const MockupScenario& wall, int count, double x_half_m, double y_top_m,
+                                              Rng& rng, int min_free_bricks) {
+  const MockupParams& mp = wall.params();
+  const double depth = 0.5 * mp.brick_depth_m;  // the axis in the middle of the bricks
+  const double X = x_half_m, Y = y_top_m, y_low = 0.035;
+  std::vector<WalledInTube> out;
+  // Their corners are where the supervisor will point, so they must be good targets; the runs between may
+  // pass behind the visible tubes (services cross).
+  for (int attempt = 0; attempt < 2000 && static_cast<int>(out.size()) < count; ++attempt) {
+    const int kind = static_cast<int>(rng.uniformInt(0, 2));
+    std::vector<Eigen::Vector2d> corners;
+    if (kind == 0) {
+      const double y = rng.uniform(-Y, -y_low), len = rng.uniform(0.2, 0.45), x0 = rng.uniform(-X, X - len);
+      corners = {{x0, y}, {x0 + len, y}};
+    } else if (kind == 1) {
+      const double x = rng.uniform(-X, X), len = rng.uniform(0.2, 0.33), y0 = rng.uniform(-Y, -y_low - len);
+      corners = {{x, y0}, {x, y0 + len}};
+    } else {
+      const double y = rng.uniform(-Y, -y_low), lx = rng.uniform(0.12, 0.3), x0 = rng.uniform(-X, X - lx);
+      const double ly = rng.uniform(0.1, 0.25) * (rng.bernoulli(0.5) ? 1 : -1);
+      corners = {{x0, y}, {x0 + lx, y}, {x0 + lx, y + ly}};
+    }
+    bool ok = true;
+    for (const auto& c : corners) ok = ok && designationTargetClear(wall, c.x(), c.y());
+    for (const auto& other : out)
+      for (const auto& a : other.axis)
+        for (const auto& c : corners) ok = ok && (Eigen::Vector2d(a.x(), a.y()) - c).norm() > 0.06;
+    if (!ok) continue;
+    WalledInTube t;
+    t.id = static_cast<int>(out.size());
+    t.radius_m = rng.uniform(0.006, 0.010);
+    t.depth_m = depth;
+    for (const auto& c : corners) t.axis.emplace_back(c.x(), c.y(), depth);
+    int free_bricks = 0;
+    for (const Brick& b : wall.bricks()) {
+      bool in_front = false;
+      for (std::size_t i = 1; i < t.axis.size(); ++i) {
+        const Eigen::Vector2d a(t.axis[i - 1].x(), t.axis[i - 1].y()), e(t.axis[i].x(), t.axis[i].y());
+        // The brick's face rectangle comes within the tube's radius of its axis (a 2D box-segment test by
+        // sampling the segment at 2 mm).
+        const int n = std::max(2, static_cast<int>((e - a).norm() / 0.002));
+        for (int s = 0; s <= n && !in_front; ++s) {
+          const Eigen::Vector2d q = a + (e - a) * (static_cast<double>(s) / n);
+          const double dx = std::max({b.min.x() - q.x(), 0.0, q.x() - b.max.x()});
+          const double dy = std::max({b.min.y() - q.y(), 0.0, q.y() - b.max.y()});
+          in_front = std::hypot(dx, dy) < t.radius_m;
+        }
+      }
+      if (in_front) {
+        t.bricks_in_front.push_back(b.id);
+        free_bricks += b.fixed_by_tube ? 0 : 1;
+      }
+    }
+    if (free_bricks < min_free_bricks) continue;
+    out.push_back(t);
+  }
+  return out;
 }
 
 }  // namespace demoseg::sim

@@ -59,6 +59,7 @@ class RobotInterface {
 /// Ground truth, for the log only (the simulator knows it; a real robot does not).
 struct PushTruth {
   int pushed = 0, fallen = 0, blocked = 0;
+  int walled_in = 0;  ///< bricks with a walled-in tube behind them that the tool hit (a collision)
   double removed_area_m2 = 0;
 };
 class GroundTruth {
@@ -71,6 +72,17 @@ class GroundTruth {
   virtual int removableBricks() const = 0;         ///< not held by a tube
   virtual int demolishedBricks() const = 0;
   virtual int collisions() const = 0;
+  /// Pushes that hit a brick with a walled-in tube behind it (issue 8; counted in collisions() too).
+  virtual int walledInPushes() const { return 0; }
+};
+
+/// What the supervisor designated with the laser (issue 8; docs/hri.md), in the model frame: the contacts keep
+/// the tool off every brick a walled-in tube or a no-go region may lie behind, and the arm keeps its clearance
+/// from the tubes as from the tubes it found itself.
+struct Designated {
+  std::vector<robot::Capsule> tubes;                ///< walled-in tubes, one capsule per axis segment
+  std::vector<std::vector<Eigen::Vector3d>> no_go;  ///< no-go regions: polygons on the wall's face
+  std::vector<Eigen::Vector3d> waypoints;           ///< the way-points they came from (drawn in the views)
 };
 
 struct DemolitionParams {
@@ -130,7 +142,9 @@ struct DemolitionParams {
 struct ContactCheck {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< model frame (frame-0 camera)
   double height_m = 0, along_m = 0;                 ///< above the floor, along the wall
-  std::string status;   ///< "ok", "demolished", "unobserved", "obstacle", "unreachable", "failed_before", "blocked"
+  /// "ok", "demolished", "unobserved", "obstacle", "designated" (the tool would enter a brick a designated
+  /// primitive may lie behind), "unreachable", "failed_before", "no_path_before"
+  std::string status;
   double tilt_deg = 0;
 };
 
@@ -174,7 +188,9 @@ struct ApproachLog {
 };
 
 struct DemolitionReport {
-  std::string status;   ///< "done" (no valid contact left), "approach_failed", "lost", "max_pushes", "error"
+  /// "done" (no valid contact left), "approach_failed", "lost", "max_pushes", "designation_rejected" (a
+  /// designated primitive is not on the surveyed wall: nothing was pushed), "error"
+  std::string status;
   std::string message;
   ApproachLog approach;
   std::vector<SubtaskLog> subtasks;
@@ -183,6 +199,8 @@ struct DemolitionReport {
   double progress = 0;
   std::optional<double> true_progress;
   int collisions = 0;
+  Designated designated;                  ///< what the loop kept away from (model frame)
+  std::vector<std::string> designation_rejected;  ///< per refused primitive: which, where, why
   RgbImage final_view;
 };
 
@@ -196,6 +214,11 @@ class DemolitionLoop {
   /// Designated primitives (walled-in tubes, issue 8) the contacts and the arm must keep away from, in the
   /// model frame; call before run() or between steps.
   void addDesignatedObstacles(const std::vector<robot::Capsule>& capsules);
+  /// Walled-in tubes, no-go regions and their way-points (issue 8), in the model frame.
+  void addDesignated(const Designated& designated);
+  /// Called once the robot stands at the survey pose, with the survey's snapshot, before the first plan:
+  /// where a designation episode runs (the camera there is the model frame). Call addDesignated from it.
+  void onSurvey(std::function<void(const Snapshot& survey)> callback);
   DemolitionReport run();
 
  private:

@@ -10,6 +10,7 @@ namespace demoseg::autonomy {
 struct DemolitionSummary {
   std::string status, message;
   int collisions = 0;
+  int walled_in_pushes = -1;             ///< pushes into a walled-in tube (issue 8), -1 without ground truth
   int removable_bricks = -1, demolished_bricks = -1;  ///< -1 without ground truth
   double demolished_fraction = 0;        ///< demolished / removable
   double progress = 0, true_progress = -1;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "demoseg/autonomy/demolition.hpp"
+#include "demoseg/sim/designation.hpp"
 #include "demoseg/sim/kinect.hpp"
 #include "demoseg/sim/mockup.hpp"
 #include "demoseg/sim/robot.hpp"
@@ -44,6 +45,14 @@ class SimRobot : public RobotInterface, public GroundTruth {
   int removableBricks() const override;
   int demolishedBricks() const override;
   int collisions() const override;
+  int walledInPushes() const override;
+
+  /// The supervisor's designation episode (issue 8) as the robot's camera sees it now, from where it stands:
+  /// each walled-in tube of the wall (SimRobotParams::wall.walled_in_tubes) and a no-go region if asked. It
+  /// reads the world as it is: use it while the robot stands still, before the next push.
+  sim::DesignationEpisode designationEpisode(const sim::DesignationParams& params = {}, bool no_go_region = true) const;
+  /// Where each push's tip went (world frame, the deepest point), for ground-truth checks.
+  const std::vector<Eigen::Vector3d>& pushTips() const;
 
   const sim::MockupScenario& world() const;
   const sim::BasePose& startPose() const;

@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -66,17 +67,6 @@ struct DesignationParams {
   SpotOptics optics;
   KinectParams kinect;
   void validate() const;
-};
-
-/// A walled-in tube: a polyline axis inside the bricks (world frame), radius, depth of the axis behind the
-/// wall's front face, and the bricks in front of it (pushing one of them is a collision).
-struct WalledInTube {
-  int id = 0;
-  std::vector<Eigen::Vector3d> axis;
-  double radius_m = 0;
-  double depth_m = 0;
-  std::vector<int> bricks_in_front;
-  std::vector<Cylinder> cylinders() const;  ///< one per segment
 };
 
 struct DwellTruth {
@@ -139,12 +129,23 @@ class DesignationScenario : public Scenario {
 class DesignationEpisode {
  public:
   DesignationEpisode(std::uint64_t seed, int frames, const DesignationParams& params = {});
+  /// The supervisor designating the walled-in tubes of `wall` to a robot that already stands in front of it
+  /// (the closed loop, `demoseg demolish --designation`): the camera is the robot's (`T_world_camera`, with
+  /// params.kinect its Kinect), the scene is the wall as it stands now, and the script is one pass: each
+  /// walled-in tube once (an open sequence), then one no-go region if `no_go_region`; frames() is its length.
+  /// The wall must outlive the episode and not change while it is used (the robot stands still).
+  DesignationEpisode(std::uint64_t seed, const MockupScenario& wall, const Pose& T_world_camera,
+                     const DesignationParams& params = {}, bool no_go_region = true);
   int frames() const { return static_cast<int>(truth_.size()); }
   double time(int k) const { return k / params_.frame_rate_hz; }
   const SpotTruth& truth(int k) const { return truth_.at(k); }
   const std::vector<DwellTruth>& dwells() const { return dwells_; }
   const std::vector<SequenceTruth>& sequences() const { return sequences_; }
-  const DesignationScenario& scenario() const { return scenario_; }
+  /// The standalone episode's scenario; throws DataError for an episode on a given wall.
+  const DesignationScenario& scenario() const;
+  const Scene& scene() const { return *scene_; }
+  const MockupScenario& wall() const { return *wall_; }
+  const std::vector<WalledInTube>& walledInTubes() const { return *tubes_; }
   const DesignationParams& params() const { return params_; }
   LaserColour laser() const { return laser_; }
   Eigen::Vector3d supervisor() const { return hand_; }
@@ -161,11 +162,15 @@ class DesignationEpisode {
   std::string sceneJson() const;
 
  private:
-  void script(Rng& rng, int frames);
+  void setUp(int frames, bool no_go_region);
+  void script(Rng& rng, int frames, bool no_go_region);
   void addSpecularHighlights();
   DesignationParams params_;
   std::uint64_t seed_;
-  DesignationScenario scenario_;
+  std::shared_ptr<const DesignationScenario> own_;  ///< the standalone episode's scene, else null
+  const MockupScenario* wall_ = nullptr;
+  const Scene* scene_ = nullptr;
+  const std::vector<WalledInTube>* tubes_ = nullptr;
   LaserColour laser_ = LaserColour::Red650;
   Eigen::Vector3d hand_ = Eigen::Vector3d::Zero();
   Pose T_world_camera_ = Pose::Identity();

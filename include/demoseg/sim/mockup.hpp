@@ -12,6 +12,7 @@ struct Brick {
   int id = 0, course = 0, index = 0;  ///< course 0 stands on the floor; index counts from the left (-x)
   Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();  ///< world box, metres
   bool fixed_by_tube = false;  ///< a tube is fixed in front of it: it is never pushed out
+  int walled_in = -1;          ///< the walled-in tube behind its face (MockupParams::walled_in_tubes), -1 none
   int removed_at_frame = -1;   ///< first frame in which it is gone, -1 if never
   Colour albedo{196, 148, 96};
   Eigen::Vector3d centre() const { return 0.5 * (min + max); }
@@ -32,6 +33,10 @@ struct MockupParams {
   /// -1: the paper mock-up's four tubes at their fixed places (data/mockup30). N >= 0: N straight tubes laid
   /// out from the seed (vertical and horizontal in turn, radius 1-2 cm, kept 8 cm apart), for other walls.
   int tube_count = -1;
+  /// Walled-in tubes (issue 8) hidden inside the bricks, laid out from the seed: no ray sees them, the bricks
+  /// in front of one do not move, and pushing one is a collision (PushOutcome::walled_in). 0: none (the
+  /// paper's mock-up; data/mockup30).
+  int walled_in_tubes = 0;
   /// The wall `width_m` x `height_m` in bricks of `brick` (W, H, D): bricks per course and courses rounded to
   /// the nearest whole brick (at least 1). Throws ParameterError for sizes that are not positive.
   void setWall(double width_m, double height_m, const Eigen::Vector3d& brick);
@@ -39,11 +44,23 @@ struct MockupParams {
   double wallHeight() const { return courses * brick_height_m; }
 };
 
+/// A walled-in tube: a polyline axis inside the bricks (world frame), radius, depth of the axis behind the
+/// wall's front face, and the bricks in front of it (pushing one of them is a collision).
+struct WalledInTube {
+  int id = 0;
+  std::vector<Eigen::Vector3d> axis;
+  double radius_m = 0;
+  double depth_m = 0;
+  std::vector<int> bricks_in_front;
+  std::vector<Cylinder> cylinders() const;  ///< one per segment
+};
+
 /// What one push of the robot's tool did to the wall (MockupScenario::push).
 struct PushOutcome {
   std::vector<int> pushed;  ///< bricks the tool knocked out
   std::vector<int> fallen;  ///< bricks that fell because nothing was left under them
   std::vector<int> blocked; ///< bricks the tool hit that are held by a tube's clamps (they did not move)
+  std::vector<int> walled_in; ///< of those, the bricks with a walled-in tube behind their face: a collision
   double removed_front_area_m2 = 0;  ///< front faces of pushed + fallen bricks
 };
 
@@ -62,6 +79,7 @@ class MockupScenario : public Scenario {
 
   const std::vector<Brick>& bricks() const { return bricks_; }
   const std::vector<Tube>& tubes() const { return tubes_; }
+  const std::vector<WalledInTube>& walledInTubes() const { return walled_in_; }
   const MockupParams& params() const { return params_; }
   /// Present, not fixed, within reach of `base`, and removable without leaving a brick above unsupported.
   bool removable(int id, const BasePose& base) const;
@@ -88,8 +106,21 @@ class MockupScenario : public Scenario {
   MockupParams params_;
   std::vector<Brick> bricks_;
   std::vector<Tube> tubes_;
+  std::vector<WalledInTube> walled_in_;
   std::vector<Box> room_;
   Scene scene_;
 };
+
+/// Whether (x, y) on the wall's face is a good place for the supervisor to point at: inside the wall's
+/// outline by 3.5 cm and 3 cm beyond every visible tube's surface.
+bool designationTargetClear(const MockupScenario& wall, double x, double y);
+
+/// `count` walled-in tubes drawn from `rng`: a horizontal run, a vertical run or an L, their corners clear
+/// targets (designationTargetClear) within |x| <= x_half_m and -y_top_m <= y <= -0.035 m, corners of different
+/// tubes 6 cm apart, the axis in the middle of the bricks. With `min_free_bricks` > 0 a layout must pass
+/// behind that many bricks no visible tube holds (so that a robot could push one). Fewer tubes than asked
+/// where no layout is found in 2000 draws.
+std::vector<WalledInTube> layoutWalledInTubes(const MockupScenario& wall, int count, double x_half_m, double y_top_m,
+                                              Rng& rng, int min_free_bricks = 0);
 
 }  // namespace demoseg::sim

@@ -1,7 +1,10 @@
 // `demoseg demolish`: the closed-loop autonomous demolition in the simulator (issue 7, docs/autonomy.md): the
 // youBot approaches the wall, aligns, surveys, and pushes bricks out sub-task by sub-task, verifying every
-// push by change detection, until no valid contact point is left.
+// push by change detection, until no valid contact point is left. With --designation the supervisor first
+// designates the wall's walled-in tubes (and a no-go region) with the laser from beside the robot at the survey
+// pose (issue 8, docs/hri.md): the primitives demoseg::hri forms enter the loop's world model.
 #include <cstdio>
+#include <fstream>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -9,13 +12,65 @@
 
 #include "commands.hpp"
 #include "demoseg/autonomy/demolition.hpp"
+#include "demoseg/autonomy/designation.hpp"
 #include "demoseg/autonomy/report.hpp"
 #include "demoseg/autonomy/sim_robot.hpp"
 #include "demoseg/core/error.hpp"
 #include "demoseg/io/png.hpp"
+#include <nlohmann/json.hpp>
 #include "progress.hpp"
 
 namespace demoseg::tool {
+namespace {
+nlohmann::json vec3(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+// The designation episode's outcome beside its ground truth (issue 8): way-points, every sequence with its
+// status, the primitives in the model frame, and the designated tubes' axis errors.
+void writeDesignationJson(const std::string& path, const autonomy::DesignationRun& d, const sim::DesignationEpisode& e,
+                          const autonomy::DemolitionReport& rep, const autonomy::SimRobot& robot) {
+  nlohmann::json j;
+  j["frames"] = d.frames;
+  j["spot_frames"] = d.spot_frames;
+  j["cpu_ms"] = d.cpu_ms;
+  j["coordinates"] = "model frame (the survey's camera)";
+  nlohmann::json wps = nlohmann::json::array();
+  for (const auto& w : d.waypoints) wps.push_back({{"index", w.index}, {"point", vec3(w.point)}, {"time", w.time_s}});
+  j["waypoints"] = wps;
+  nlohmann::json seqs = nlohmann::json::array();
+  std::size_t tube = 0;
+  for (const auto& s : d.sequences) {
+    nlohmann::json q = {{"status", hri::toString(s.status)}, {"message", s.message}, {"time", s.time_s}};
+    nlohmann::json ids = nlohmann::json::array();
+    for (const auto& w : s.waypoints) ids.push_back(w.index);
+    q["waypoints"] = ids;
+    if (s.primitive) {
+      nlohmann::json pts = nlohmann::json::array();
+      for (const auto& p : s.primitive->points) pts.push_back(vec3(p));
+      q["kind"] = hri::toString(s.primitive->kind);
+      q[s.primitive->kind == hri::PrimitiveKind::WalledInTube ? "axis" : "vertices"] = pts;
+      if (s.primitive->kind == hri::PrimitiveKind::WalledInTube) {
+        q["radius"] = s.primitive->radius_m;
+        q["depth"] = s.primitive->depth_m;
+        q["true_axis_error_m"] = d.tube_axis_error_m.at(tube++);
+      }
+    }
+    seqs.push_back(q);
+  }
+  j["sequences"] = seqs;
+  j["rejected_by_loop"] = rep.designation_rejected;
+  nlohmann::json truth = nlohmann::json::array();
+  for (const auto& t : e.walledInTubes()) {
+    nlohmann::json axis = nlohmann::json::array();
+    for (const auto& a : t.axis) axis.push_back(vec3(a));
+    truth.push_back({{"id", t.id}, {"axis_world", axis}, {"radius", t.radius_m}, {"bricks_in_front", t.bricks_in_front}});
+  }
+  j["true_walled_in_tubes"] = truth;
+  j["walled_in_pushes"] = robot.walledInPushes();
+  std::ofstream f(path);
+  f << j.dump(1) << "\n";
+  if (!f) throw OutputError(path + ": cannot write the designation log");
+}
+}  // namespace
 
 void addDemolish(CLI::App& app, Runner& run) {
   auto* cmd = app.add_subcommand("demolish", "Run the closed-loop autonomous demolition on the simulated youBot: "
@@ -25,8 +80,8 @@ void addDemolish(CLI::App& app, Runner& run) {
     std::uint64_t seed = 1;
     double wall_width = 0, wall_height = 0;
     std::vector<double> brick;
-    int tubes = -1;
-    bool no_step_views = false, quiet = false;
+    int tubes = -1, walled_in = -1;
+    bool designation = false, no_go = true, no_step_views = false, quiet = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--scenario", o->scenario, "scenario (mockup)")->capture_default_str();
@@ -36,6 +91,13 @@ void addDemolish(CLI::App& app, Runner& run) {
   cmd->add_option("--wall-height", o->wall_height, "wall height, m (default: 9 courses)");
   cmd->add_option("--brick-size", o->brick, "brick W,H,D in m (default 0.07,0.045,0.035)")->delimiter(',')->expected(3);
   cmd->add_option("--tubes", o->tubes, "number of tubes laid out from the seed (default: the mock-up's 4 fixed tubes)");
+  cmd->add_option("--walled-in", o->walled_in,
+                  "walled-in tubes hidden inside the bricks, laid out from the seed (default: 1 with --designation, "
+                  "else 0); pushing a brick in front of one is a collision");
+  cmd->add_flag("--designation", o->designation,
+                "before demolishing, the supervisor designates the walled-in tubes and a no-go region with the laser "
+                "(simulated, detected by demoseg::hri from the robot's camera at the survey pose)");
+  cmd->add_flag("!--no-no-go", o->no_go, "with --designation: designate the walled-in tubes only");
   cmd->add_flag("--no-step-views", o->no_step_views, "skip the per-step augmented PNGs");
   cmd->add_flag("--quiet", o->quiet, "print only the summary line");
   cmd->callback([&run, o] {
@@ -47,6 +109,11 @@ void addDemolish(CLI::App& app, Runner& run) {
       sp.seed = o->seed;
       if (o->tubes < -1) throw ParameterError("--tubes: must be >= 0");
       sp.wall.tube_count = o->tubes;
+      if (o->walled_in < -1) throw ParameterError("--walled-in: must be >= 0");
+      sp.wall.walled_in_tubes = o->walled_in >= 0 ? o->walled_in : (o->designation ? 1 : 0);
+      if (o->designation && sp.wall.walled_in_tubes == 0) {
+        throw ParameterError("--designation: the wall has no walled-in tube to designate (--walled-in 0)");
+      }
       Eigen::Vector3d brick(sp.wall.brick_width_m, sp.wall.brick_height_m, sp.wall.brick_depth_m);
       if (!o->brick.empty()) brick = Eigen::Vector3d(o->brick[0], o->brick[1], o->brick[2]);
       if (o->wall_width > 0 || o->wall_height > 0 || !o->brick.empty()) {
@@ -60,6 +127,16 @@ void addDemolish(CLI::App& app, Runner& run) {
       dp.seed = o->seed;
       autonomy::DemolitionLoop loop(robot, dp, &robot);
       std::filesystem::create_directories(o->out + "/steps");
+      std::optional<autonomy::DesignationRun> designation;
+      std::optional<sim::DesignationEpisode> episode;
+      if (o->designation) {
+        loop.onSurvey([&](const autonomy::Snapshot&) {
+          episode.emplace(robot.designationEpisode({}, o->no_go));
+          if (!o->quiet) std::printf("demolish: designation episode, %d frames at 30 Hz\n", episode->frames());
+          designation = autonomy::runDesignation(*episode);
+          loop.addDesignated(designation->designated);
+        });
+      }
       ProgressBar bar("demolish", std::size_t(robot.removableBricks()));
       loop.onStep(
           [&](const autonomy::StepLog& s) {
@@ -81,6 +158,18 @@ void addDemolish(CLI::App& app, Runner& run) {
       std::ostringstream title;
       title << o->scenario << ", seed " << o->seed;
       autonomy::writeRunFolder(o->out, rep, sum, title.str());
+      if (designation) writeDesignationJson(o->out + "/designation.json", *designation, *episode, rep, robot);
+      if (designation) {
+        double worst = 0;
+        for (double e : designation->tube_axis_error_m) worst = std::max(worst, e);
+        std::printf("demolish: designated %zu tube segment(s) and %zu no-go region(s) from %zu way-points (tube axis "
+                    "within %.1f mm of the truth); %d pushes in front of a walled-in tube\n",
+                    rep.designated.tubes.size(), rep.designated.no_go.size(), designation->waypoints.size(),
+                    1e3 * worst, robot.walledInPushes());
+      } else if (sp.wall.walled_in_tubes > 0) {
+        std::printf("demolish: %d walled-in tube(s), not designated: %d pushes in front of one\n",
+                    sp.wall.walled_in_tubes, robot.walledInPushes());
+      }
       std::printf("demolish: %s (%s); %d pushes, %d/%d removable bricks demolished (%.1f %%), %d collisions, "
                   "progress %.1f %% (true %.1f %%, max error %.2f pp), push area error max %.1f %%, step %.0f ms "
                   "median -> %s\n",
