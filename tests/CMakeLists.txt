@@ -28,3 +28,6 @@ endforeach()
 if(TARGET demoseg::kinect)
   add_subdirectory(kinect)  # the optional Kinect adapter and its fakenect replays
 endif()
+if(TARGET demoseg::ros)
+  add_subdirectory(ros)  # the optional ROS 1 adapter: rosbag replays and a loopback master
+endif()

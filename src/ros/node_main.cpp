@@ -24,7 +24,10 @@ namespace {
 class Node {
  public:
   Node(ros::NodeHandle& nh, ros::NodeHandle& pnh)
-      : cfg_(readNodeConfig(pnh)), processor_(cfg_.propagator, cfg_.markers), tf_listener_(tf_) {
+      : cfg_(readNodeConfig(pnh)),
+        processor_(cfg_.propagator, cfg_.markers),
+        tf_(ros::Duration(cfg_.tf_cache_s)),
+        tf_listener_(tf_) {
     labels_pub_ = nh.advertise<sensor_msgs::PointCloud2>("demoseg/labels", 1);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("demoseg/markers", 1);
     status_pub_ = nh.advertise<std_msgs::String>("demoseg/status", 10);

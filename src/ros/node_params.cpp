@@ -150,10 +150,11 @@ NodeConfig readNodeConfig(ros::NodeHandle& pnh) {
   b.bind("odom_topic", c.odom_topic);
   b.bind("odom_frame", c.odom_frame);
   b.bind("tf_timeout_s", c.tf_timeout_s);
+  b.bind("tf_cache_s", c.tf_cache_s);
   b.bind("odom_max_dt_s", c.odom_max_dt_s);
   b.bind("master_check_s", c.master_check_s);
-  if (c.tf_timeout_s < 0 || c.odom_max_dt_s <= 0 || c.master_check_s <= 0)
-    throw ParameterError("~tf_timeout_s must be >= 0, ~odom_max_dt_s and ~master_check_s > 0");
+  if (c.tf_timeout_s < 0 || c.tf_cache_s <= 0 || c.odom_max_dt_s <= 0 || c.master_check_s <= 0)
+    throw ParameterError("~tf_timeout_s must be >= 0, ~tf_cache_s, ~odom_max_dt_s and ~master_check_s > 0");
   b.bind("markers/plane_size_m", c.markers.plane_size_m);
 
   c.camera_from_params = pnh.hasParam("camera/fx");

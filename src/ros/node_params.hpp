@@ -21,6 +21,7 @@ struct NodeConfig {
   std::string odom_topic = "odom";
   std::string odom_frame = "odom";
   double tf_timeout_s = 0.1;          ///< wait this long for the cloud's transform before rejecting it
+  double tf_cache_s = 10.0;           ///< tf history kept (tf2's default); longer for sparse frames played fast
   double odom_max_dt_s = 0.05;        ///< topic mode: the nearest odometry message must be this close in time
   bool camera_from_params = false;    ///< true when ~camera/fx is set: intrinsics from ~camera/*, not CameraInfo
   CameraIntrinsics camera;

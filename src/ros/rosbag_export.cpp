@@ -25,7 +25,9 @@ sensor_msgs::PointCloud2 toCloud(const pcl::PointCloud<PointT>& pc, bool with_rg
     mod.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z",
                              1, sensor_msgs::PointField::FLOAT32, "rgb", 1, sensor_msgs::PointField::FLOAT32);
   } else {
-    mod.setPointCloud2FieldsByString(1, "xyz");
+    // Not setPointCloud2FieldsByString("xyz"): it pads points to 16 bytes.
+    mod.setPointCloud2Fields(3, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z",
+                             1, sensor_msgs::PointField::FLOAT32);
   }
   mod.resize(pc.size());
   m.height = pc.height;
@@ -76,10 +78,13 @@ RosbagExportResult exportRosbag(const io::Dataset& ds, const std::string& path, 
     info.header.frame_id = o.camera_frame;
     for (std::size_t k = o.first; k < o.first + n; ++k) {
       // tf reads a zero stamp as "the latest transform", and rosbag refuses it.
-      if (!(ds.timestamp(k) > 0.0))
+      if (!(ds.timestamp(k) > 1e-6))
         throw DataError(ds.folder() + ": frame " + std::to_string(k) + " has time " + std::to_string(ds.timestamp(k)) +
-                        " s; a ROS bag needs times after 0");
+                        " s; a ROS bag needs times after 0 (1 us, see below)");
       const ::ros::Time t(ds.timestamp(k));
+      // rosbag orders messages of equal receipt time by connection, not by writing order: receiving tf and
+      // CameraInfo 1 us before the cloud (their stamps stay the cloud's) makes every player deliver them first.
+      const ::ros::Time before = t - ::ros::Duration(1e-6);
       tf2_msgs::TFMessage tf;
       geometry_msgs::TransformStamped ts;
       ts.header.stamp = t;
@@ -87,10 +92,10 @@ RosbagExportResult exportRosbag(const io::Dataset& ds, const std::string& path, 
       ts.child_frame_id = o.camera_frame;
       ts.transform = toTransform(ds.odometry(k));
       tf.transforms.push_back(ts);
-      bag.write("/tf", t, tf);
+      bag.write("/tf", before, tf);
       info.header.stamp = t;
       info.header.seq = static_cast<std::uint32_t>(k - o.first);
-      bag.write(o.camera_info_topic, t, info);
+      bag.write(o.camera_info_topic, before, info);
       sensor_msgs::PointCloud2 cloud = rgb ? toCloud(*ds.frame<pcl::PointXYZRGB>(k).cloud, true)
                                            : toCloud(*ds.frame<pcl::PointXYZ>(k).cloud, false);
       cloud.header = info.header;

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   demoseg::tool::addDesignate(app, run);
   demoseg::tool::addDemolish(app, run);
   demoseg::tool::addKinect(app, run);
+  demoseg::tool::addRosbag(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

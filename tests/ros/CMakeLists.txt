@@ -1,0 +1,42 @@
+# demoseg::ros (issue 10, docs/ros.md). Without a master: the rosbag of data/mockup30 through the node's
+# processor against the library, and bad input. With a loopback master (rosmaster on 127.0.0.1 and a free
+# port, started and stopped by the test itself): demoseg_node as a process. Label `ros`.
+set(_defs DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(demoseg_ros_tests test_ros_bag.cpp)
+target_link_libraries(demoseg_ros_tests PRIVATE demoseg_test_main demoseg::ros Catch2::Catch2
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(demoseg_ros_tests PRIVATE ${_defs})
+demoseg_set_warnings(demoseg_ros_tests)
+catch_discover_tests(demoseg_ros_tests TEST_PREFIX "ros: " PROPERTIES LABELS ros TIMEOUT 300)
+
+# One process for the loopback cases: they share one master and one node, in order (the last stops the master).
+add_executable(demoseg_ros_loopback_tests test_ros_loopback.cpp)
+target_link_libraries(demoseg_ros_loopback_tests PRIVATE demoseg::ros Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_compile_definitions(demoseg_ros_loopback_tests PRIVATE ${_defs} DEMOSEG_NODE="$<TARGET_FILE:demoseg_node>"
+                           DEMOSEG_ROSMASTER="${DEMOSEG_ROSMASTER}")
+demoseg_set_warnings(demoseg_ros_loopback_tests)
+add_dependencies(demoseg_ros_loopback_tests demoseg_node)
+add_test(NAME "ros: loopback master: demoseg_node's planes, labels, dropped frames, bad input, master loss"
+         COMMAND demoseg_ros_loopback_tests)
+set_tests_properties("ros: loopback master: demoseg_node's planes, labels, dropped frames, bad input, master loss"
+                     PROPERTIES LABELS "ros;loopback" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# The tool's export-rosbag as a user runs it.
+set(_tool $<TARGET_FILE:demoseg_tool>)
+set(_scratch ${CMAKE_CURRENT_BINARY_DIR}/ros-scratch)
+file(MAKE_DIRECTORY ${_scratch})
+add_test(NAME "ros: tool: export-rosbag writes 3 frames of mockup30"
+         COMMAND ${_tool} export-rosbag ${PROJECT_SOURCE_DIR}/data/mockup30 --frames 3 --out ${_scratch}/three.bag)
+set_tests_properties("ros: tool: export-rosbag writes 3 frames of mockup30" PROPERTIES LABELS "ros;tool"
+                     PASS_REGULAR_EXPRESSION "export-rosbag: 3 frames of .*camera/depth_registered/points")
+add_test(NAME "ros: tool: export-rosbag of a missing dataset is an input error"
+         COMMAND ${CMAKE_COMMAND} -DCMD=${_tool} "-DARGS=export-rosbag;/nonexistent/dataset;--out;${_scratch}/x.bag"
+                 -DEXPECT_RC=3 "-DEXPECT_ERR=/nonexistent/dataset" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+add_test(NAME "ros: tool: export-rosbag to an unwritable path is an output error"
+         COMMAND ${CMAKE_COMMAND} -DCMD=${_tool}
+                 "-DARGS=export-rosbag;${PROJECT_SOURCE_DIR}/data/mockup30;--frames;1;--out;/nonexistent/dir/x.bag"
+                 -DEXPECT_RC=7 "-DEXPECT_ERR=/nonexistent/dir/x.bag: cannot create the bag"
+                 -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+set_tests_properties("ros: tool: export-rosbag of a missing dataset is an input error"
+                     "ros: tool: export-rosbag to an unwritable path is an output error" PROPERTIES LABELS "ros;tool")

@@ -1,0 +1,332 @@
+// demoseg_node on a loopback ROS graph (issue 10, items 1, 4 and 7): a private rosmaster on 127.0.0.1 and a
+// free port, the node as a child process, and this test as the camera (clouds, CameraInfo, tf from the
+// rosbag of data/mockup30). Checks the node's planes and labels against the library, stale-frame dropping,
+// bad input (unorganized cloud, missing transform, NaN pose) and a master that goes away: each an error log
+// and a status, never a crash. Skips (exit 77) when rosmaster is absent.
+#define CATCH_CONFIG_RUNNER
+#include <catch2/catch.hpp>
+
+#include <condition_variable>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <mutex>
+
+#include <nlohmann/json.hpp>
+#include <pcl/point_types.h>
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <std_msgs/String.h>
+#include <tf2_msgs/TFMessage.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include "demoseg/io/dataset.hpp"
+#include "demoseg/ros/rosbag_export.hpp"
+#include "demoseg/segmentation/propagator.hpp"
+#include "loopback.hpp"
+
+namespace fs = std::filesystem;
+using namespace demoseg;
+
+namespace {
+
+std::unique_ptr<test::LoopbackMaster> g_master;
+std::string g_dir;
+
+struct Frame {
+  sensor_msgs::CameraInfo info;
+  geometry_msgs::TransformStamped tf;
+  sensor_msgs::PointCloud2 cloud;
+};
+
+// The first `n` frames of mockup30 as the node would receive them, read back from export-rosbag's bag.
+std::vector<Frame> bagFrames(const io::Dataset& ds, std::size_t n) {
+  const std::string path = g_dir + "/frames.bag";
+  ros1::RosbagExportOptions o;
+  o.frames = n;
+  ros1::exportRosbag(ds, path, o);
+  std::vector<Frame> frames;
+  rosbag::Bag bag(path);
+  Frame f;
+  for (const auto& m : rosbag::View(bag)) {
+    if (const auto t = m.instantiate<tf2_msgs::TFMessage>()) f.tf = t->transforms.at(0);
+    if (const auto i = m.instantiate<sensor_msgs::CameraInfo>()) f.info = *i;
+    if (const auto c = m.instantiate<sensor_msgs::PointCloud2>()) {
+      f.cloud = *c;
+      frames.push_back(f);
+    }
+  }
+  fs::remove(path);
+  return frames;
+}
+
+// This process's side of the graph: the camera's publishers and the node's outputs.
+class Graph {
+ public:
+  Graph() {
+    cloud_ = nh_.advertise<sensor_msgs::PointCloud2>("camera/depth_registered/points", 50);
+    info_ = nh_.advertise<sensor_msgs::CameraInfo>("camera/depth_registered/camera_info", 5, true);
+    status_sub_ = nh_.subscribe("demoseg/status", 100, &Graph::onStatus, this);
+    labels_sub_ = nh_.subscribe("demoseg/labels", 5, &Graph::onLabels, this);
+    progress_sub_ = nh_.subscribe("demoseg/progress", 100, &Graph::onProgress, this);
+    spinner_.start();
+  }
+
+  bool connected(double timeout_s) {
+    const auto end = ros::WallTime::now() + ros::WallDuration(timeout_s);
+    while (ros::WallTime::now() < end) {
+      if (cloud_.getNumSubscribers() > 0 && info_.getNumSubscribers() > 0 && status_sub_.getNumPublishers() > 0 &&
+          labels_sub_.getNumPublishers() > 0 && progress_sub_.getNumPublishers() > 0)
+        return true;
+      ros::WallDuration(0.05).sleep();
+    }
+    return false;
+  }
+
+  void send(const Frame& f, bool with_tf = true) {
+    if (with_tf) tf_.sendTransform(f.tf);
+    info_.publish(f.info);
+    ros::WallDuration(0.02).sleep();  // tf, CameraInfo and cloud travel on separate connections
+    cloud_.publish(f.cloud);
+  }
+
+  void sendTf(const geometry_msgs::TransformStamped& t) { tf_.sendTransform(t); }
+
+  /// Waits until `n` status messages arrived in all; returns them (empty on timeout).
+  std::vector<nlohmann::json> waitStatus(std::size_t n, double timeout_s = 60.0) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return status_.size() >= n; });
+    return status_.size() >= n ? status_ : std::vector<nlohmann::json>{};
+  }
+  std::size_t statusCount() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return status_.size();
+  }
+  /// The labels cloud of the cloud stamped `stamp` (labels, status and progress travel on separate
+  /// connections, so any of them may come first).
+  sensor_msgs::PointCloud2ConstPtr labels(const ros::Time& stamp, double timeout_s = 10.0) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return labels_ && labels_->header.stamp == stamp; });
+    return labels_ && labels_->header.stamp == stamp ? labels_ : nullptr;
+  }
+  /// The progress once `received` clouds were counted in it.
+  nlohmann::json progress(std::size_t received, double timeout_s = 10.0) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    auto done = [&] { return progress_.is_object() && progress_["received"].get<std::size_t>() >= received; };
+    cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), done);
+    return progress_;
+  }
+
+ private:
+  void onStatus(const std_msgs::String::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    status_.push_back(nlohmann::json::parse(m->data));
+    cv_.notify_all();
+  }
+  void onLabels(const sensor_msgs::PointCloud2::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    labels_ = m;
+    cv_.notify_all();
+  }
+  void onProgress(const std_msgs::String::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    progress_ = nlohmann::json::parse(m->data);
+    cv_.notify_all();
+  }
+
+  ros::NodeHandle nh_;
+  ros::AsyncSpinner spinner_{1};
+  ros::Publisher cloud_, info_;
+  ros::Subscriber status_sub_, labels_sub_, progress_sub_;
+  tf2_ros::TransformBroadcaster tf_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::vector<nlohmann::json> status_;
+  sensor_msgs::PointCloud2ConstPtr labels_;
+  nlohmann::json progress_;
+};
+
+// The node and this process's graph, shared by the test cases in order (the last one stops the master).
+struct World {
+  io::Dataset ds = io::Dataset::open(std::string(DEMOSEG_SOURCE_DIR) + "/data/mockup30");
+  std::vector<Frame> frames = bagFrames(ds, 20);
+  test::Child node{{DEMOSEG_NODE, "__name:=demoseg_node", "_tf_timeout_s:=0.5", "_master_check_s:=0.3",
+                    // mockup30's frames are 6.6 s apart and the burst sends 15 of them at once
+                    "_tf_cache_s:=600"},
+                   g_dir + "/demoseg_node.log"};
+  Graph graph;
+};
+
+World& world() {
+  static World w;
+  return w;
+}
+
+std::size_t labelMismatches(const LabelImage& a, const sensor_msgs::PointCloud2& cloud) {
+  sensor_msgs::PointCloud2ConstIterator<std::uint32_t> l(cloud, "label");
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < a.data.size(); ++i, ++l) bad += *l != a.data[i];
+  return bad;
+}
+
+}  // namespace
+
+TEST_CASE("demoseg_node on a loopback master gives the library's planes and labels for mockup30", "[ros][loopback]") {
+  auto& w = world();
+  REQUIRE(w.graph.connected(30.0));
+  auto params = variantParams("odom-refined");
+  params.setSeed(42);
+  Propagator lib(params);
+  const std::size_t n = 5;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto f = w.ds.frame<pcl::PointXYZ>(k);
+    const auto e = lib.process(*f.cloud, w.ds.camera(), f.odometry, f.timestamp);
+    w.graph.send(w.frames[k]);
+    const auto status = w.graph.waitStatus(k + 1);
+    REQUIRE(status.size() == k + 1);
+    const auto& s = status.back();
+    INFO("frame " << k << ": " << s.dump());
+    REQUIRE(s["status"] != "error");
+    CHECK(s["index"] == k);
+    Plane p(Eigen::Vector4d(s["plane"][0], s["plane"][1], s["plane"][2], s["plane"][3]));
+    CHECK(planeAngle(p, e.plane) * 180.0 / M_PI < 0.1);
+    CHECK(std::abs(p.d() - e.plane.d()) < 1e-3);
+    // The labels of this frame (published before its status).
+    const auto labels = w.graph.labels(w.frames[k].cloud.header.stamp);
+    REQUIRE(labels);
+    CHECK(labelMismatches(e.labels, *labels) == 0);
+  }
+  const auto progress = w.graph.progress(n);
+  CHECK(progress["received"] == n);
+  CHECK(progress["processed"] == n);
+  CHECK(progress["dropped"] == 0);
+}
+
+TEST_CASE("demoseg_node drops stale clouds instead of queueing them, and counts them", "[ros][loopback]") {
+  auto& w = world();
+  const std::size_t before = w.graph.statusCount();
+  const auto p0 = w.graph.progress(before);
+  // 15 clouds back to back (a 4.9 MB cloud takes a few ms to send; a frame ~15 ms and more to segment).
+  const std::size_t burst = 15;
+  for (std::size_t k = 5; k < 5 + burst; ++k) {
+    w.graph.sendTf(w.frames[k].tf);
+    w.graph.send(w.frames[k], false);
+  }
+  // The last cloud is always processed: it is never stale.
+  const auto end = ros::WallTime::now() + ros::WallDuration(60.0);
+  nlohmann::json last;
+  while (ros::WallTime::now() < end) {
+    const auto s = w.graph.waitStatus(before + 1, 1.0);
+    if (!s.empty() && s.back()["stamp"] == w.frames[4 + burst].cloud.header.stamp.toSec()) {
+      last = s.back();
+      break;
+    }
+  }
+  REQUIRE(!last.is_null());
+  // The last cloud is the last one taken: the progress after it has every count of the burst.
+  const std::size_t statuses = w.graph.statusCount() - before;
+  const auto p = w.graph.progress(p0["received"].get<std::size_t>() + statuses);
+  REQUIRE(p["received"].get<std::size_t>() == p0["received"].get<std::size_t>() + statuses);
+  const std::size_t processed = p["processed"].get<std::size_t>() - p0["processed"].get<std::size_t>();
+  const std::size_t dropped = p["dropped"].get<std::size_t>() - p0["dropped"].get<std::size_t>();
+  INFO("burst of " << burst << ": " << processed << " processed, " << dropped << " dropped");
+  std::cout << "loopback: burst of " << burst << " clouds: " << processed << " processed, " << dropped << " dropped\n";
+  // Every cloud is accounted for: segmented or dropped as stale, none queued up, none lost silently.
+  CHECK(processed + dropped == burst);
+  CHECK(statuses == processed);
+  CHECK(p["rejected"] == p0["rejected"]);
+  CHECK(last["dropped"] == p["dropped"]);
+}
+
+TEST_CASE("demoseg_node rejects bad clouds and poses with an error log and a status, and keeps running",
+          "[ros][loopback]") {
+  auto& w = world();
+  auto base = w.frames[19];
+  std::size_t count = w.graph.statusCount();
+  auto expectError = [&](const std::string& what) {
+    const auto s = w.graph.waitStatus(++count, 30.0);
+    REQUIRE(s.size() == count);
+    INFO(s.back().dump());
+    CHECK(s.back()["status"] == "error");
+    CHECK_THAT(s.back()["message"].get<std::string>(), Catch::Contains(what));
+    CHECK(w.node.running());
+  };
+  SECTION("all three in turn") {
+    // A cloud that is not organized: the same points as one row.
+    auto flat = base;
+    flat.cloud.header.stamp += ros::Duration(0.5);
+    flat.tf.header.stamp = flat.cloud.header.stamp;
+    flat.cloud.width *= flat.cloud.height;
+    flat.cloud.height = 1;
+    flat.cloud.row_step = flat.cloud.point_step * flat.cloud.width;
+    w.graph.send(flat);
+    expectError("not organized");
+
+    // A cloud whose frame has no transform from odom.
+    auto lost = base;
+    lost.cloud.header.stamp += ros::Duration(1.0);
+    lost.cloud.header.frame_id = "nowhere_optical_frame";
+    w.graph.send(lost, false);
+    expectError("no transform odom -> nowhere_optical_frame");
+
+    // A NaN pose on tf: tf2 refuses it, so the cloud has no transform either.
+    auto nan = base;
+    nan.cloud.header.stamp += ros::Duration(1.5);
+    nan.cloud.header.frame_id = "nan_optical_frame";
+    nan.tf.child_frame_id = "nan_optical_frame";
+    nan.tf.header.stamp = nan.cloud.header.stamp;
+    nan.tf.transform.translation.x = std::numeric_limits<double>::quiet_NaN();
+    w.graph.send(nan);
+    expectError("no transform odom -> nan_optical_frame");
+  }
+  ros::WallDuration(0.3).sleep();
+  const auto log = w.node.output();
+  CHECK_THAT(log, Catch::Contains("[ERROR]") && Catch::Contains("rejected: the cloud is not organized"));
+  CHECK_THAT(log, Catch::Contains("rejected: no transform odom -> nowhere_optical_frame"));
+}
+
+TEST_CASE("demoseg_node outlives its master: an error log, and connected topics keep flowing", "[ros][loopback]") {
+  auto& w = world();
+  g_master->stop();
+  ros::WallDuration(1.5).sleep();
+  CHECK(w.node.running());
+  CHECK_THAT(w.node.output(), Catch::Contains("does not answer"));
+  // Publisher-subscriber connections are peer to peer: a good cloud still gets its status.
+  const std::size_t count = w.graph.statusCount();
+  auto f = w.frames[19];
+  f.cloud.header.stamp += ros::Duration(2.0);
+  f.tf.header.stamp = f.cloud.header.stamp;
+  w.graph.send(f);
+  const auto s = w.graph.waitStatus(count + 1, 30.0);
+  REQUIRE(s.size() == count + 1);
+  CHECK(s.back()["status"] != "error");
+  CHECK(w.node.running());
+}
+
+int main(int argc, char** argv) {
+  const std::string rosmaster = DEMOSEG_ROSMASTER;
+  if (rosmaster.empty() || !fs::exists(rosmaster)) {
+    std::cout << "SKIPPED: rosmaster not found (apt-get install python3-rosmaster); the loopback ROS tests need it\n";
+    return 77;
+  }
+  g_dir = (fs::temp_directory_path() / ("demoseg-ros-loopback-" + std::to_string(::getpid()))).string();
+  fs::create_directories(g_dir);
+  int rc = 1;
+  {
+    g_master = std::make_unique<test::LoopbackMaster>(rosmaster, g_dir);
+    std::cout << "loopback: rosmaster at " << g_master->uri() << ", logs in " << g_dir << "\n";
+    int ros_argc = 1;
+    ros::init(ros_argc, argv, "demoseg_loopback_test", ros::init_options::NoSigintHandler);
+    rc = Catch::Session().run(argc, argv);
+    if (rc != 0) std::cout << "demoseg_node's log:\n" << world().node.output() << "\n";
+    world().node.stop();
+    ros::shutdown();
+    g_master.reset();
+  }
+  std::error_code ec;
+  if (rc == 0) fs::remove_all(g_dir, ec);
+  return rc;
+}
