@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
     const autonomy::DemolitionReport rep = loop.run();
     const autonomy::DemolitionSummary s = autonomy::summarize(rep, &robot);
     if (!out.empty()) autonomy::writeRunFolder(out + "/seed" + std::to_string(seed), rep, s, "mockup, seed " + std::to_string(seed));
-    std::printf("%4d %-8s %7d %4d/%-4d %6d %8.2fpp %11.1f%% %11.1f%% %8.0fms %8.0fms\n", seed, s.status.c_str(), s.steps,
+    std::printf("%4d %-8s %7d %4d/%-4d %6d %8.2fpp %11.1f%% %11.1f%% %8.0fms %8.0fms", seed, s.status.c_str(), s.steps,
                 s.demolished_bricks, s.removable_bricks, s.collisions, s.progress_error_max_pp, s.push_area_error_max_pct,
                 s.push_area_error_median_pct, s.step_time_median_ms, s.step_time_p95_ms);
     if (walled_in) std::printf(" %8d", robot.walledInPushes());

@@ -229,6 +229,7 @@ struct DemolitionLoop::Impl {
   Plane plane0;
   std::vector<Cylinder> tubes;   // model frame
   WallMap map;
+  WallMap survey_map;  // what the survey saw: the demolished regions of the views are holes where it saw wall
   double wall_top_m = 0, wall_left_m = 0, wall_right_m = 0;
   std::optional<change::ProgressTracker> tracker;
 
@@ -448,6 +449,7 @@ struct DemolitionLoop::Impl {
     map.reset(wall_left_m - 0.3, wall_right_m + 0.3, -0.05, wall_top_m + 0.2);
     f.stamp = stamps++;
     map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
+    survey_map = map;
     // The initial wall area: the cells inside the outline that the survey does not see through. Cells hidden
     // by a tube or its shadow count as wall (the tube is mounted on it); the gaps a running bond leaves at the
     // courses' ends, which show the room behind, do not.
@@ -880,8 +882,13 @@ struct DemolitionLoop::Impl {
         if (l == kObstacle) io::blendPixel(img, u, v, {40, 200, 60}, 0.45);
         if (f.snap.depth.at(u, v) == 0) continue;
         const Eigen::Vector3d q = f.T_model_cam * pixelPoint(f.snap.depth, c, u, v);
-        const double a = wf.along(q), h = wf.height(q);
-        if (wf.front(q) < -p.wall_band_m && a > wall_left_m && a < wall_right_m && h > 0 && h < wall_top_m) {
+        if (wf.front(q) >= -p.wall_band_m) continue;
+        // Seen through the wall: where the ray crosses the face tells whether that was the wall's extent.
+        const Eigen::Vector3d C = f.T_model_cam.translation();
+        const Eigen::Vector3d x = C + (q - C) * (wf.front(C) / (wf.front(C) - wf.front(q)));
+        const double a = wf.along(x), h = wf.height(x);
+        const WallMap::Cell* was = survey_map.at(a, h);
+        if (was && was->stamp >= 0 && was->wall > was->hole) {  // wall in the survey, a hole now
           io::blendPixel(img, u, v, {230, 40, 40}, 0.45);  // demolished: the wall's extent seen through
         }
       }
@@ -897,7 +904,49 @@ struct DemolitionLoop::Impl {
       const double px = c.fx * t.radius / std::max(0.3, (T_cam_model * t.point).z());
       draw3d(t.point - h, t.point + h, {20, 120, 255}, std::max(2.0, 2 * px));
     }
-    for (const auto& k : designated) draw3d(k.a, k.b, {255, 0, 255}, 3.0);
+    // Designated (issue 8): no-go regions hatched, walled-in tubes at their designated width, way-points
+    // numbered in the order they were made.
+    const io::Rgb magenta{255, 0, 255};
+    for (const auto& poly : no_go) {
+      std::vector<Eigen::Vector2d> px;
+      for (const auto& q : poly) {
+        double u, v;
+        if (project(c, T_cam_model * q, &u, &v)) px.emplace_back(u, v);
+      }
+      if (px.size() != poly.size() || px.size() < 3) continue;
+      Eigen::Vector2d lo = px[0], hi = px[0];
+      for (const auto& q : px) {
+        lo = lo.cwiseMin(q);
+        hi = hi.cwiseMax(q);
+      }
+      for (int v = std::max(0, int(lo.y())); v <= std::min(img.height - 1, int(hi.y()) + 1); ++v) {
+        for (int u = std::max(0, int(lo.x())); u <= std::min(img.width - 1, int(hi.x()) + 1); ++u) {
+          bool inside = false;
+          for (std::size_t i = 0, j = px.size() - 1; i < px.size(); j = i++) {
+            if ((px[i].y() > v) != (px[j].y() > v) &&
+                u < (px[j].x() - px[i].x()) * (v - px[i].y()) / (px[j].y() - px[i].y()) + px[i].x()) inside = !inside;
+          }
+          if (inside) io::blendPixel(img, u, v, magenta, (u + v) % 8 < 3 ? 0.7 : 0.15);
+        }
+      }
+      for (std::size_t i = 0; i < px.size(); ++i) {
+        const auto& a = px[i];
+        const auto& b = px[(i + 1) % px.size()];
+        io::drawLine(img, a.x(), a.y(), b.x(), b.y(), magenta, 2.0);
+      }
+    }
+    for (const auto& k : designated) {
+      const double z = std::max(0.3, (T_cam_model * (0.5 * (k.a + k.b))).z());
+      draw3d(k.a, k.b, magenta, std::max(3.0, 2 * c.fx * k.radius / z));
+      draw3d(k.a, k.b, {255, 255, 255}, 1.0);
+    }
+    for (std::size_t i = 0; i < waypoints.size(); ++i) {
+      double u, v;
+      if (!project(c, T_cam_model * waypoints[i], &u, &v)) continue;
+      io::drawCircle(img, u, v, 5, {255, 255, 255}, false);
+      io::drawCircle(img, u, v, 2, magenta);
+      io::drawLabel(img, int(u) + 6, int(v) - 12, std::to_string(i + 1), {255, 255, 255}, {120, 0, 120}, 1, 0.8, 1);
+    }
     for (const ContactCheck& k : checked) {
       double u, v;
       if (!project(c, T_cam_model * k.point, &u, &v)) continue;
@@ -913,7 +962,37 @@ struct DemolitionLoop::Impl {
     }
     io::drawLabel(img, 4, 4, f.dead_reckoned ? banner + "  [pose from odometry: registration lost]" : banner,
                   {255, 255, 255}, {0, 0, 0}, 1);
-    return img;
+    return withLegend(img, banner);
+  }
+
+  // The view for the remote supervisor (issue 8, item 6a): the camera view over a strip with the progress,
+  // what was designated, and a legend of the colours.
+  RgbImage withLegend(const RgbImage& view, const std::string& banner) const {
+    const int line = io::textHeight(1) + 6, strip = 3 * line + 6;
+    RgbImage out(view.width, view.height + strip, 3, 24);
+    for (int v = 0; v < view.height; ++v)
+      for (int u = 0; u < view.width; ++u) io::setPixel(out, u, v, io::getPixel(view, u, v));
+    int y = view.height + 4;
+    io::drawText(out, 6, y, banner, {255, 255, 255});
+    y += line;
+    std::string d = "designated by the supervisor: ";
+    d += designated.empty() && no_go.empty() ? "nothing"
+                                              : std::to_string(designated.size()) + " walled-in tube segment(s), " +
+                                                    std::to_string(no_go.size()) + " no-go region(s), " +
+                                                    std::to_string(waypoints.size()) + " way-points";
+    io::drawText(out, 6, y, d, {255, 160, 255});
+    y += line;
+    const std::pair<io::Rgb, const char*> keys[] = {{{230, 40, 40}, "demolished"},   {{40, 200, 60}, "obstacle points"},
+                                                    {{20, 120, 255}, "fitted tubes"}, {{255, 0, 255}, "designated"},
+                                                    {{40, 220, 40}, "contact ok"},   {{200, 60, 60}, "rejected"},
+                                                    {{255, 230, 0}, "push"}};
+    int x = 6;
+    for (const auto& [col, name] : keys) {
+      io::fillRect(out, x, y + 1, 9, 9, col);
+      io::drawText(out, x + 13, y + 1, name, {220, 220, 220});
+      x += 13 + io::textWidth(name) + 12;
+    }
+    return out;
   }
 
   std::string bannerText(int step, double progress) const {

@@ -12,3 +12,10 @@ if(TARGET demoseg_tool)
                    "-DEXPECT_ERR=closed loop runs on" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
   set_tests_properties("autonomy tool: demoseg demolish rejects an unknown scenario" PROPERTIES LABELS "autonomy;tool")
 endif()
+if(TARGET demoseg_tool)
+  add_test(NAME "autonomy tool: demoseg demolish --designation needs a walled-in tube"
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:demoseg_tool>"
+                   "-DARGS=demolish;--designation;--walled-in;0;--out;${CMAKE_CURRENT_BINARY_DIR}/bad_designation" -DEXPECT_RC=2
+                   "-DEXPECT_ERR=no walled-in tube to designate" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+  set_tests_properties("autonomy tool: demoseg demolish --designation needs a walled-in tube" PROPERTIES LABELS "autonomy;tool")
+endif()

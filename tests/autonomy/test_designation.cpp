@@ -72,7 +72,7 @@ TEST_CASE("a brick with a walled-in tube behind it does not move, and pushing it
   for (std::size_t i = 0; i < m.bricks().size(); ++i) CHECK(plain.bricks()[i].albedo == m.bricks()[i].albedo);
 }
 
-TEST_CASE("closed loop with a walled-in tube: designated, no push in front of it; not designated, the loop hits it",
+TEST_CASE("closed loop with a walled-in tube: designated, no push in front of it, and not designated, the loop hits it",
           "[autonomy][loop][designation]") {
   // Not designated: the tube is invisible, so nothing keeps the tool off its bricks.
   int undesignated_hits = 0;
@@ -121,6 +121,20 @@ TEST_CASE("closed loop with a walled-in tube: designated, no push in front of it
   int in_region = 0;
   for (const auto& tip : robot.pushTips()) in_region += discTouchesPolygon(tip, robot.model().params().tool.radius_m, *poly);
   CHECK(in_region == 0);
+  // The supervisor's view (item 6a, from the survey pose): the designated tube is drawn where the camera
+  // sees it, the no-go region is hatched, and a strip below the image names what was designated.
+  const RgbImage& v = rep.final_view;
+  const CameraIntrinsics cam = walledInWall().kinect.camera;
+  REQUIRE(v.height > cam.height);
+  const Eigen::Vector3d mid = 0.5 * (rep.designated.tubes[0].a + rep.designated.tubes[0].b);
+  const int mu = int(std::lround(cam.fx * mid.x() / mid.z() + cam.cx)), mv = int(std::lround(cam.fy * mid.y() / mid.z() + cam.cy));
+  int magenta = 0;
+  for (int dv = -3; dv <= 3; ++dv)
+    for (int du = -3; du <= 3; ++du) {
+      const int u = std::clamp(mu + du, 0, v.width - 1), w = std::clamp(mv + dv, 0, cam.height - 1);
+      magenta += v.at(u, w, 0) == 255 && v.at(u, w, 1) == 0 && v.at(u, w, 2) == 255;
+    }
+  CHECK(magenta >= 10);
   // The loop still works the rest of the wall.
   CHECK(s.demolished_bricks >= 0.5 * s.removable_bricks);
   WARN("seed " << kSeed << ": not designated " << undesignated_hits << " pushes into the walled-in tube; designated: "
