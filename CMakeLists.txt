@@ -15,7 +15,6 @@ option(DEMOSEG_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DEMOSEG_BUILD_EXAMPLES "Build the example programs" ON)
 option(DEMOSEG_BUILD_BENCHMARKS "Build the benchmark executables" ON)
 option(DEMOSEG_WITH_KINECT "Build the optional demoseg::kinect adapter (libfreenect)" OFF)
-option(DEMOSEG_WITH_YOUBOT "Build the optional demoseg::youbot adapter (ROS 1; reserved, builds nothing yet)" OFF)
 option(DEMOSEG_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -50,6 +49,19 @@ if(DEMOSEG_WITH_ROS AND NOT DEMOSEG_ROS_FOUND)
 elseif(NOT DEMOSEG_WITH_ROS)
   message(STATUS "demoseg: ROS 1 off (${DEMOSEG_ROS_MISSING}); skipping ${_demoseg_ros_targets}")
 endif()
+set(_demoseg_youbot_default OFF)
+if(DEMOSEG_WITH_ROS AND DEMOSEG_GENMSG_PYTHON AND DEMOSEG_GENCPP AND DEMOSEG_GENCPP_TEMPLATES)
+  set(_demoseg_youbot_default ON)
+endif()
+option(DEMOSEG_WITH_YOUBOT "Build demoseg::youbot, the youBot driver's ROS 1 topics (needs DEMOSEG_WITH_ROS)"
+       ${_demoseg_youbot_default})
+if(DEMOSEG_WITH_YOUBOT AND NOT DEMOSEG_WITH_ROS)
+  message(FATAL_ERROR "demoseg: DEMOSEG_WITH_YOUBOT needs DEMOSEG_WITH_ROS (the youBot driver speaks ROS 1)")
+endif()
+if(DEMOSEG_WITH_YOUBOT AND (NOT DEMOSEG_GENMSG_PYTHON OR NOT DEMOSEG_GENCPP OR NOT DEMOSEG_GENCPP_TEMPLATES))
+  message(FATAL_ERROR "demoseg: DEMOSEG_WITH_YOUBOT needs Debian's gencpp (python3-gencpp, python3-genmsg) to "
+                      "generate brics_actuator's messages; install them or configure with -DDEMOSEG_WITH_YOUBOT=OFF")
+endif()
 
 # Relocatable install: the tool finds libdemoseg_* next to it in ../lib.
 file(RELATIVE_PATH _rel "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}")
@@ -69,12 +81,6 @@ configure_file(cmake/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/demoseg
 
 add_subdirectory(src)
 
-if(DEMOSEG_WITH_YOUBOT)
-  if(NOT DEMOSEG_WITH_ROS)
-    message(FATAL_ERROR "demoseg: DEMOSEG_WITH_YOUBOT needs DEMOSEG_WITH_ROS (the youBot driver speaks ROS 1)")
-  endif()
-  message(STATUS "demoseg: DEMOSEG_WITH_YOUBOT is reserved; the youBot ROS backend is not implemented yet (issue 10)")
-endif()
 
 if(DEMOSEG_BUILD_EXAMPLES)
   add_subdirectory(examples)

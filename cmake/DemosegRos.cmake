@@ -32,6 +32,11 @@ foreach(v DEMOSEG_ROSBAG_STORAGE_LIB DEMOSEG_PLUGINLIB_INCLUDE DEMOSEG_CLASS_LOA
     list(APPEND DEMOSEG_ROS_MISSING "${v}")
   endif()
 endforeach()
+# demoseg::youbot generates brics_actuator's messages with Debian's gencpp. Its script needs the system
+# python (genmsg is a Debian python3 module; a python3 earlier on PATH, e.g. pyenv's, lacks it).
+find_program(DEMOSEG_GENMSG_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_file(DEMOSEG_GENCPP gen_cpp.py PATHS /usr/lib/gencpp NO_DEFAULT_PATH)
+find_path(DEMOSEG_GENCPP_TEMPLATES msg.h.template PATHS /usr/share/gencpp NO_DEFAULT_PATH)
 # The loopback-master tests start this (python3-rosmaster); without it they skip.
 find_program(DEMOSEG_ROSMASTER rosmaster)
 

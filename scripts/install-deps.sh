@@ -17,6 +17,7 @@ packages=(
   # python3-rosmaster is the loopback master the node tests start. About 30 s to install here.
   libroscpp-dev libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev libvisualization-msgs-dev
   libtf2-ros-dev libtf2-msgs-dev librosbag-dev libpcl-conversions-dev python3-rosmaster
+  python3-genmsg python3-gencpp  # demoseg::youbot generates brics_actuator's messages (not in Debian) with gencpp
 )
 
 missing=()

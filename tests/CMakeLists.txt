@@ -31,3 +31,6 @@ endif()
 if(TARGET demoseg::ros)
   add_subdirectory(ros)  # the optional ROS 1 adapter: rosbag replays and a loopback master
 endif()
+if(TARGET demoseg::youbot)
+  add_subdirectory(youbot)  # the youBot driver's topics on a loopback master
+endif()

@@ -1,0 +1,2 @@
+Poison poisonStamp
+JointValue[] positions
