@@ -61,21 +61,30 @@ void accuracy(const std::string& folder) {
   const auto re = change::runSequence(ds, est, *est.plane_k[0], change::DiffParams{});
   std::map<std::string, std::vector<double>> err;
   auto pct = [](double v, double t) { return 100.0 * (v / t - 1.0); };
-  std::cout << "accuracy: " << folder << " (" << re.steps.size() << " steps; volumes cm^3, errors % against scene.json)\n"
-            << "  step   truth | estimated poses: convex (err)  concave (err)  2.5D (err) | true poses: 2.5D (err)\n";
+  // Errors are against the volume dug where both frames look (scene.json's removed_volume_in_view_m3): no
+  // diff can see the rest. The whole step's volume is printed beside it, with the 2.5D error against it.
+  std::cout << "accuracy: " << folder << " (" << re.steps.size()
+            << " steps; volumes cm^3, errors % against the truth in both frames' view)\n"
+            << "  step in-view (whole) | estimated poses: convex (err)  concave (err)  2.5D (err) | true poses: 2.5D (err)"
+               " | 2.5D est. vs whole\n";
   for (std::size_t k = 0; k < re.steps.size(); ++k) {
     const auto& e = re.steps[k].diff;
     const auto& t = rt.steps[k].diff;
-    const auto removed = change::trueRemovedVolume(ds, re.steps[k].before, re.steps[k].after);
-    if (!removed || *removed <= 0) continue;
+    const auto whole = change::trueRemovedVolume(ds, re.steps[k].before, re.steps[k].after);
+    const auto seen = change::trueRemovedVolumeInView(ds, re.steps[k].before, re.steps[k].after);
+    const auto removed = seen ? seen : whole;
+    if (!removed || *removed <= 0 || !whole) continue;
     const double v = *removed;
+    err["2.5D (estimated poses) vs whole step"].push_back(pct(e.volume_25d_m3, *whole));
     err["convex (estimated poses)"].push_back(pct(e.volume_convex_m3, v));
     err["concave (estimated poses)"].push_back(pct(e.volume_concave_m3, v));
     err["2.5D (estimated poses)"].push_back(pct(e.volume_25d_m3, v));
     err["2.5D (true poses)"].push_back(pct(t.volume_25d_m3, v));
-    std::printf("  %4zu %7.1f | %7.1f (%+6.1f) %7.1f (%+6.1f) %7.1f (%+6.1f) | %7.1f (%+6.1f)\n", re.steps[k].after, v * 1e6,
+    std::printf("  %4zu %7.1f (%7.1f) | %7.1f (%+6.1f) %7.1f (%+6.1f) %7.1f (%+6.1f) | %7.1f (%+6.1f) | %+6.1f\n",
+                re.steps[k].after, v * 1e6, *whole * 1e6,
                 e.volume_convex_m3 * 1e6, pct(e.volume_convex_m3, v), e.volume_concave_m3 * 1e6, pct(e.volume_concave_m3, v),
-                e.volume_25d_m3 * 1e6, pct(e.volume_25d_m3, v), t.volume_25d_m3 * 1e6, pct(t.volume_25d_m3, v));
+                e.volume_25d_m3 * 1e6, pct(e.volume_25d_m3, v), t.volume_25d_m3 * 1e6, pct(t.volume_25d_m3, v),
+                pct(e.volume_25d_m3, *whole));
   }
   for (const auto& [name, v] : err) {
     std::vector<double> a;
@@ -101,6 +110,18 @@ int main(int argc, char** argv) {
 
   change::DiffParams no_hull;
   no_hull.hull = change::HullMode::None;
+  // DEMOSEG_BENCH_DIFF_ONLY=1: only the diff (no hulls, no references), for a profiler such as
+  // `valgrind --tool=callgrind`, whose instruction counts do not depend on the machine's load.
+  if (const char* only = std::getenv("DEMOSEG_BENCH_DIFF_ONLY"); only && std::string(only) == "1") {
+    std::vector<double> c;
+    for (int r = 0; r < repeats; ++r) {
+      const double c0 = cpuMs();
+      change::ChangeDetector(no_hull).run(in);
+      c.push_back(cpuMs() - c0);
+    }
+    std::cout << "diff only: " << repeats << " runs, thread CPU median " << median(c) << " ms\n";
+    return 0;
+  }
   std::vector<double> t_diff, t_full, t_hulls, t_convex, t_alpha, t_pcl, t_naive, t_octo, t_octo_ray;
   std::vector<double> c_diff, c_full, c_pcl;  // thread CPU times
   std::size_t octo_removed_ok = 0, octo_removed_total = 0;

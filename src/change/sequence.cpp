@@ -107,6 +107,20 @@ std::optional<double> trueRemovedVolume(const io::Dataset& ds, std::size_t befor
   return *ca - *cb;
 }
 
+std::optional<double> trueRemovedVolumeInView(const io::Dataset& ds, std::size_t before, std::size_t after) {
+  if (!ds.scene() || after != before + 1) return std::nullopt;
+  const auto j = nlohmann::json::parse(ds.scene()->json, nullptr, false);
+  if (j.is_discarded() || !j.contains("steps") || !j["steps"].is_array()) return std::nullopt;
+  for (const auto& st : j["steps"]) {
+    const auto frame = st.find("frame");
+    if (frame == st.end() || !frame->is_number_integer() || frame->get<long long>() != static_cast<long long>(after)) continue;
+    const auto it = st.find("removed_volume_in_view_m3");
+    if (it == st.end() || !it->is_number() || it->get<double>() < 0) return std::nullopt;
+    return it->get<double>();
+  }
+  return std::nullopt;
+}
+
 Plane fitWallPlane(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, double distance_m) {
   auto dense = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   for (const auto& p : *cloud)

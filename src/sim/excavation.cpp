@@ -145,6 +145,7 @@ StepRecord ExcavationScenario::advance(int frame, const BasePose& true_base, Rng
   rec.frame = frame;
   const ExcavationParams& p = params_;
   const double before = wall_.excavatedVolume();
+  depth_before_step_ = wall_.depth_m;
   if (mode_ == Mode::VolumePair) {
     if (frame == 1) {
       // Three disjoint digs, each shallower than linear_until_m, away from the tubes: the removed volume is
@@ -190,6 +191,26 @@ StepRecord ExcavationScenario::advance(int frame, const BasePose& true_base, Rng
   rec.cumulative_removed_volume_m3 = after;
   rec.max_depth_m = wall_.maxDepth();
   return rec;
+}
+
+std::optional<double> ExcavationScenario::lastRemovedVolumeWhere(
+    const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>& in_view) const {
+  if (depth_before_step_.size() != wall_.depth_m.size()) return 0.0;  // no advance() yet
+  // The same trapezoid weights as HeightFieldWall::excavatedVolume, so that an all-true in_view gives
+  // removed_volume_m3 exactly.
+  double sum = 0.0;
+  for (int j = 0; j < wall_.ny; ++j) {
+    const double wy = (j == 0 || j == wall_.ny - 1) ? 0.5 : 1.0, y = wall_.grid_y0 + j * wall_.cell_m;
+    for (int i = 0; i < wall_.nx; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * wall_.nx + i;
+      const double dh = wall_.depth_m[k] - depth_before_step_[k];
+      if (dh == 0.0) continue;
+      const double x = wall_.grid_x0 + i * wall_.cell_m;
+      if (!in_view({x, y, wall_.z_front + depth_before_step_[k]}, {x, y, wall_.z_front + wall_.depth_m[k]})) continue;
+      sum += wy * ((i == 0 || i == wall_.nx - 1) ? 0.5 : 1.0) * dh;
+    }
+  }
+  return sum * wall_.cell_m * wall_.cell_m;
 }
 
 double ExcavationScenario::plannedMove(int, const BasePose& odometry_base, Rng& rng) {

@@ -61,6 +61,7 @@ inline nlohmann::json commonSceneJson(const Scenario& s, const SceneContext& ctx
                         {"cumulative_removed_volume_m3", r.cumulative_removed_volume_m3}};
     if (s.name() == "mockup") e["removed_bricks"] = r.removed_bricks;
     else e["max_depth_m"] = r.max_depth_m;
+    if (r.removed_volume_in_view_m3 >= 0) e["removed_volume_in_view_m3"] = r.removed_volume_in_view_m3;
     if (i < ctx.true_base.size()) {
       const BasePose& t = ctx.true_base[i];
       const BasePose& o = ctx.odometry_base[i];

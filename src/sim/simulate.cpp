@@ -88,12 +88,26 @@ SimulateResult simulate(const SimulateParams& p, const std::function<void(int)>&
       steps.push_back(StepRecord{});
     } else {
       // The arm works from where the robot stands, then the base relocates for the next snapshot.
+      const Pose camera_before = robot.trueCamera();  // where frame k - 1 was taken
       StepRecord r = scenario->advance(k, robot.truth(), plan);
       r.cumulative_removed_volume_m3 = steps.back().cumulative_removed_volume_m3 + r.removed_volume_m3;
-      steps.push_back(r);
       const double dx = scenario->plannedMove(k, robot.odometry(), plan);
       if (dx != 0.0) robot.drive(dx);
       else robot.wait();
+      const Pose camera_after = robot.trueCamera();
+      const CameraIntrinsics& cam = p.kinect.camera;
+      auto imaged = [&cam](const Pose& T_world_camera, const Eigen::Vector3d& world) {
+        const Eigen::Vector3d q = T_world_camera.inverse() * world;
+        if (q.z() <= 0.0) return false;
+        const double u = cam.fx * q.x() / q.z() + cam.cx, v = cam.fy * q.y() / q.z() + cam.cy;
+        return u >= -0.5 && v >= -0.5 && u < cam.width - 0.5 && v < cam.height - 0.5;
+      };
+      if (const auto seen = scenario->lastRemovedVolumeWhere([&](const Eigen::Vector3d& b, const Eigen::Vector3d& a) {
+            return imaged(camera_before, b) && imaged(camera_after, a);
+          })) {
+        r.removed_volume_in_view_m3 = *seen;
+      }
+      steps.push_back(r);
     }
     ctx.true_base.push_back(robot.truth());
     ctx.odometry_base.push_back(robot.odometry());

@@ -54,6 +54,9 @@ TEST_CASE("volume-pair: an intact and an excavated frame with an exactly known r
   REQUIRE(exact == Approx(closed).epsilon(1e-4));
   REQUIRE(s["steps"][1]["removed_volume_m3"].get<double>() == Approx(exact).epsilon(1e-12));
   REQUIRE(s["steps"][0]["removed_volume_m3"].get<double>() == 0.0);
+  // The three digs lie inside the static camera's view: the in-view integral is the whole volume, to the
+  // summation's rounding (it adds the same node weights, skipping only unchanged nodes).
+  REQUIRE(s["steps"][1]["removed_volume_in_view_m3"].get<double>() == Approx(exact).epsilon(1e-12));
 }
 
 TEST_CASE("the excavated wall's pixels lie on the analytic dug surface within 4 sigma", "[excavation][physics]") {
@@ -100,14 +103,21 @@ TEST_CASE("excavation removes volume at every step, up to about 8 cm deep, until
   auto dir = test::simulateInto("excavation", 8, 1, "ex");
   const std::string folder = dir->str() + "/ds";
   const json s = readScene(folder);
-  double sum = 0;
+  double sum = 0, seen_sum = 0;
   for (std::size_t k = 1; k < s["steps"].size(); ++k) {
     const double v = s["steps"][k]["removed_volume_m3"];
     REQUIRE(v > 0);
     sum += v;
     REQUIRE(s["steps"][k]["cumulative_removed_volume_m3"].get<double>() == Approx(sum).epsilon(1e-9));
     REQUIRE(s["steps"][k]["max_depth_m"].get<double>() <= 0.085);
+    // The part dug where both frames look: never more than the step, and most of it (the tool works in front
+    // of the robot, within 0.4 m of its axis; the view is 0.92 m wide at the 0.85 m standoff).
+    const double seen = s["steps"][k]["removed_volume_in_view_m3"];
+    CHECK(seen <= v * (1 + 1e-12));
+    CHECK(seen >= 0.8 * v);
+    seen_sum += seen;
   }
+  CHECK(seen_sum < sum);  // seed 1 digs past the image edge on its first steps (docs/change.md)
   REQUIRE(s["steps"].back()["max_depth_m"].get<double>() > 0.06);
   // Fraction of wall readings within 1 cm of the intact face: the plane a RANSAC would find.
   const auto ds = io::Dataset::open(folder);

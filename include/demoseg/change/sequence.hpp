@@ -43,6 +43,12 @@ SequencePoses propagatedPoses(const io::Dataset& dataset, const std::string& var
 /// steps[].cumulative_removed_volume_m3), when the dataset has one; nullopt otherwise.
 std::optional<double> trueRemovedVolume(const io::Dataset& dataset, std::size_t before, std::size_t after);
 
+/// The part of that volume on wall both frames image (scene.json's steps[].removed_volume_in_view_m3, which
+/// the simulator writes for consecutive frames): the most any diff of the two frames can measure. Material
+/// dug outside either camera's frustum is in trueRemovedVolume but in no point of either cloud. nullopt
+/// when the dataset has no such record or the frames are not consecutive.
+std::optional<double> trueRemovedVolumeInView(const io::Dataset& dataset, std::size_t before, std::size_t after);
+
 /// A deterministic RANSAC plane (PCL, fixed seed) on the cloud, oriented toward its sensor; the fallback
 /// when neither a segment JSON nor scene.json gives the plane. Throws DataError if none is found.
 Plane fitWallPlane(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, double distance_m = 0.01);

@@ -56,6 +56,8 @@ class ExcavationScenario : public Scenario {
   StepRecord advance(int frame, const BasePose& true_base, Rng& rng) override;
   double plannedMove(int frame, const BasePose& odometry_base, Rng& rng) override;
   std::string sceneJson(const SceneContext& context, const std::vector<StepRecord>& steps) const override;
+  std::optional<double> lastRemovedVolumeWhere(
+      const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>& in_view) const override;
 
   const HeightFieldWall& wall() const { return wall_; }
   const std::vector<Dig>& digs() const { return digs_; }
@@ -74,6 +76,7 @@ class ExcavationScenario : public Scenario {
   std::vector<Dig> digs_;
   int trench_ = -1;  // index of the trench in digs_
   HeightFieldWall wall_;
+  std::vector<double> depth_before_step_;  // the height field before the last advance()
   std::vector<Tube> tubes_;
   std::vector<Box> room_;
   Scene scene_;

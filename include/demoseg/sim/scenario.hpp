@@ -3,7 +3,9 @@
 // and how it relocates. The simulator (simulate.hpp) drives it: at every step the scenario changes the world
 // from where the robot truly stands, plans the next sideways move from what odometry believes, and finally
 // describes its ground truth as scene.json (docs/simulator.md).
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +24,10 @@ struct StepRecord {
   double removed_volume_m3 = 0;             ///< wall volume removed since the previous frame
   double cumulative_removed_volume_m3 = 0;  ///< since frame 0
   double max_depth_m = 0;                   ///< deepest point of the excavation (height-field scenarios)
+  /// The part of removed_volume_m3 on wall that both this frame and the previous one image (inside both
+  /// cameras' frusta; occlusion by tubes is not excluded): what a diff of the two frames can measure at
+  /// best. Set by simulate() for height-field scenarios; negative where not computed.
+  double removed_volume_in_view_m3 = -1;
 };
 
 /// Run-level facts every scenario writes into scene.json.
@@ -51,6 +57,12 @@ class Scenario {
   virtual double plannedMove(int frame, const BasePose& odometry_base, Rng& rng) = 0;
   /// The whole scene.json text, given the run's per-frame records.
   virtual std::string sceneJson(const SceneContext& context, const std::vector<StepRecord>& steps) const = 0;
+  /// The volume the last advance() removed where in_view(surface before, surface after) holds (world
+  /// points of the wall's surface at each removed spot); nullopt for scenarios without a height field.
+  virtual std::optional<double> lastRemovedVolumeWhere(
+      const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>& /*in_view*/) const {
+    return std::nullopt;
+  }
 };
 
 /// "mockup", "excavation", "volume-pair", "designation".

@@ -74,9 +74,14 @@ int runProgress(const Options& o) {
     for (const auto& ts : truth_rep ? truth_rep->steps : std::vector<change::SequenceStep>{})
       if (ts.after == s.after) v25_true = ts.diff.volume_25d_m3;
     if (v25_true) e["volume_25d_true_pose_m3"] = *v25_true;
-    if (const auto removed = volume_truth ? change::trueRemovedVolume(ds, s.before, s.after) : std::nullopt;
-        removed && *removed > 0) {
-      e["true_removed_volume_m3"] = *removed;
+    // Errors are against the volume dug where both frames look when the simulator recorded it (no diff can
+    // see the rest), else against the whole step's volume; true_removed_volume_m3 is always the whole step.
+    const auto whole = volume_truth ? change::trueRemovedVolume(ds, s.before, s.after) : std::nullopt;
+    const auto in_view = volume_truth ? change::trueRemovedVolumeInView(ds, s.before, s.after) : std::nullopt;
+    if (whole) e["true_removed_volume_m3"] = *whole;
+    if (in_view) e["true_removed_volume_in_view_m3"] = *in_view;
+    if (const auto removed = in_view ? in_view : whole; removed && *removed > 0) {
+      e["volume_error_truth"] = in_view ? "in_view" : "whole_step";
       nlohmann::json err = nlohmann::json::object();
       auto add = [&](const std::string& name, double v) {
         err[name] = v / *removed - 1.0;
