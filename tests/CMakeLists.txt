@@ -20,7 +20,7 @@ catch_discover_tests(demoseg_tests TEST_PREFIX "unit: " PROPERTIES LABELS unit)
 include(${CMAKE_CURRENT_SOURCE_DIR}/ToolTests.cmake)
 
 # Module test folders define their own Catch2 executables (linking demoseg_test_main) and tests.
-foreach(module registration segmentation change eval planning robot hri sim io_plot autonomy)
+foreach(module registration segmentation change eval planning robot hri sim io_plot autonomy reliability)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()

@@ -51,6 +51,7 @@ const char* toString(FrameStatus s) {
     case FrameStatus::Ok: return "ok";
     case FrameStatus::Feedback: return "feedback";
     case FrameStatus::Lost: return "lost";
+    case FrameStatus::Degraded: return "degraded";
   }
   return "?";
 }
@@ -66,6 +67,10 @@ struct Propagator::State {
   Plane ref_plane;                   // in the reference camera
   WallRegion ref_region;             // in the reference camera
   std::vector<Obstacle> world;       // frame-0 coordinates
+  // The last registered frame: its odometry and T_ref_last, from which the next guess is chained.
+  Pose last_odometry = Pose::Identity();
+  Pose last_T = Pose::Identity();
+  double ref_blind = 0.0;            // blind fraction of the reference frame
   double prepare_ms = 0.0;
   ScanView spare;                    // buffers of the last non-reference frame, refilled by the depth path
 };
@@ -73,6 +78,7 @@ struct Propagator::State {
 Propagator::Propagator(PropagatorParams params) : s_(std::make_unique<State>()) {
   s_->p = std::move(params);
   if (s_->p.threads < 1) throw ParameterError("PropagatorParams: threads must be >= 1");
+  if (s_->p.blind_window_px < 8) throw ParameterError("PropagatorParams: blind_window_px must be >= 8");
   // Normals are computed only on the frames that become registration targets (ensureNormals below).
   s_->p.scan.compute_normals = false;
   s_->p.scan.threads = s_->p.classify.threads = s_->p.threads;
@@ -122,6 +128,60 @@ void classifyAndFit(const ScanView& view, const Plane& plane, const WallRegion& 
   r.stages_ms["obstacles"] += msSince(t);
 }
 
+// Fraction of the image inside windows of `window` x `window` full-resolution pixels with (almost) no
+// reading. A Kinect's projector shadows are at most f*b*(1/z_near - 1/z_far) wide (33 px for a brick hole at
+// 0.85 m with the room 1.5 m behind), edge dropouts a few pixels: only an obstructed or failing sensor, or
+// something closer than its minimum range, blanks a wider window. Computed on the level grid.
+double blindFraction(const ScanView& view, int window_px) {
+  const int W = view.level_width, H = view.level_height, s = view.level_scale;
+  if (W <= 0 || H <= 0) return 0.0;
+  const int win = std::max(2, window_px / s), step = std::max(1, win / 5);
+  std::vector<int> integral(static_cast<std::size_t>(W + 1) * (H + 1), 0);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u)
+      integral[static_cast<std::size_t>(v + 1) * (W + 1) + u + 1] =
+          ScanView::valid(view.level_points[static_cast<std::size_t>(v) * W + u]) +
+          integral[static_cast<std::size_t>(v) * (W + 1) + u + 1] + integral[static_cast<std::size_t>(v + 1) * (W + 1) + u] -
+          integral[static_cast<std::size_t>(v) * (W + 1) + u];
+  auto count = [&](int u0, int v0) {
+    const int u1 = u0 + win, v1 = v0 + win;
+    return integral[static_cast<std::size_t>(v1) * (W + 1) + u1] - integral[static_cast<std::size_t>(v0) * (W + 1) + u1] -
+           integral[static_cast<std::size_t>(v1) * (W + 1) + u0] + integral[static_cast<std::size_t>(v0) * (W + 1) + u0];
+  };
+  const int max_valid = win * win / 100;  // 1 %: the sensor's random dropouts leave 99 %
+  std::vector<std::uint8_t> blind(static_cast<std::size_t>(W) * H, 0);
+  for (int v0 = 0; v0 + win <= H; v0 += step)
+    for (int u0 = 0; u0 + win <= W; u0 += step) {
+      if (count(u0, v0) > max_valid) continue;
+      for (int v = v0; v < v0 + win; ++v)
+        std::fill_n(blind.begin() + static_cast<std::ptrdiff_t>(v) * W + u0, win, std::uint8_t{1});
+    }
+  std::size_t n = 0;
+  for (auto b : blind) n += b;
+  return static_cast<double>(n) / static_cast<double>(blind.size());
+}
+
+// Of this frame's samples that land on reference readings (by T_ref_frame), the fraction in front of the
+// reference surface by more than `margin` (and by more than 6 sigma of both depths).
+double occludedFraction(const ScanView& view, const ScanView& ref, const Pose& T, double margin,
+                        const DepthNoiseModel& noise) {
+  const int W = ref.level_width, H = ref.level_height, s = ref.level_scale;
+  const double fx = ref.camera.fx / s, fy = ref.camera.fy / s, cx = ref.camera.cx / s, cy = ref.camera.cy / s;
+  std::size_t seen = 0, front = 0;
+  for (const Eigen::Vector3f& x : view.samples) {
+    const Eigen::Vector3d p = T * x.cast<double>();
+    if (p.z() <= 1e-3) continue;
+    const int u = static_cast<int>(std::lround(fx * p.x() / p.z() + cx)), v = static_cast<int>(std::lround(fy * p.y() / p.z() + cy));
+    if (u < 0 || v < 0 || u >= W || v >= H) continue;
+    const Eigen::Vector3f& q = ref.level_points[static_cast<std::size_t>(v) * W + u];
+    if (!ScanView::valid(q)) continue;
+    ++seen;
+    const double tol = std::max(margin, 6.0 * std::hypot(noise.sigma(p.z()), noise.sigma(q.z())));
+    front += p.z() < q.z() - tol;
+  }
+  return seen ? static_cast<double>(front) / static_cast<double>(seen) : 0.0;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> wallSurface(const ScanView& view, const Plane& plane, const ClassifyParams& cp,
@@ -163,6 +223,9 @@ FrameResult Propagator::processView(ScanView& view) {
     s.ref_region = wall.region;
     s.ref_pose = Pose::Identity();
     s.ref_index = 0;
+    s.last_odometry = view.odometry;
+    s.last_T = Pose::Identity();
+    s.ref_blind = blindFraction(view, p.blind_window_px);
     ensureNormals(view, p.scan);
     // A copy, not a move: the view may be the depth path's buffer, which then stays allocated and warm for
     // frame 1 (first-touch page faults of fresh buffers cost ~15 ms on this class of machine).
@@ -176,17 +239,21 @@ FrameResult Propagator::processView(ScanView& view) {
   const std::size_t k = s.frames++;
   const ScanView& ref = *s.ref;
   r.reference_index = s.ref_index;
-  // Best guess without registration: the odometry between the reference and this frame.
-  const Pose odom_guess = ref.odometry.inverse() * view.odometry;
+  // Best guess without registration: the last registered frame moved by the odometry since then (or, without
+  // chaining, the odometry all the way from the reference).
+  const Pose odom_step = p.chain_odometry ? s.last_odometry.inverse() * view.odometry : ref.odometry.inverse() * view.odometry;
+  const Pose odom_guess = p.chain_odometry ? s.last_T * odom_step : odom_step;
   Pose T = odom_guess;
   bool lost = false;
+  std::string degraded;  // why the frame is degraded, if it is
   if (view.valid_count < p.min_valid_points) {
     lost = true;
     r.message = "only " + std::to_string(view.valid_count) + " valid depth readings (need " +
                 std::to_string(p.min_valid_points) + ")";
   } else {
     auto t = Clock::now();
-    const AlignResult init = s.aligner->align(view, ref);
+    AlignResult init = s.aligner->align(view, ref);
+    if (init.ok && s.aligner->usesOdometry()) init.T_target_source = odom_guess;
     r.stages_ms["align"] = msSince(t);
     if (!init.ok) {
       lost = true;
@@ -195,7 +262,11 @@ FrameResult Propagator::processView(ScanView& view) {
       r.initial_guess = init.T_target_source;
       t = Clock::now();
       std::optional<PosePrior> prior;
-      if (s.aligner->usesOdometry()) prior = odometryPrior(init.T_target_source, p.registration);
+      if (s.aligner->usesOdometry()) {
+        // The odometry's uncertainty grows with the distance it measured: the step since the last frame.
+        prior = odometryPrior(odom_step, p.registration);
+        prior->mean = init.T_target_source;
+      }
       const RefineResult ref_res = s.refiner->refine(view, ref, init.T_target_source, prior ? &*prior : nullptr);
       r.stages_ms["refine"] = msSince(t);
       r.fitness_m = ref_res.rmse_m;
@@ -224,6 +295,28 @@ FrameResult Propagator::processView(ScanView& view) {
                     std::to_string(corr_deg) + " deg";
       } else {
         T = ref_res.T_target_source;
+        if (prior) {
+          const RegistrationParams& rp = p.registration;
+          const double dist = odom_step.translation().norm();
+          const double st = rp.odom_translation_sigma_min_m + rp.odom_translation_sigma_per_m * dist;
+          const double sr = rp.odom_rotation_sigma_min_rad + rp.odom_rotation_sigma_per_m * dist;
+          const double dt = (T.translation() - init.T_target_source.translation()).norm();
+          const double dr = Eigen::AngleAxisd(T.linear() * init.T_target_source.linear().transpose()).angle();
+          r.odometry_sigmas = std::max(dt / st, dr / sr);
+          if (p.max_odometry_sigmas > 0 && r.odometry_sigmas > p.max_odometry_sigmas)
+            degraded = "the odometry disagrees with the registration by " + std::to_string(dt * 1000) + " mm, " +
+                       std::to_string(dr * 180 / M_PI) + " deg (" + std::to_string(r.odometry_sigmas) +
+                       " sigma): an odometry fault, or the camera moved on its mount";
+        }
+        r.blind_fraction = std::max(0.0, blindFraction(view, p.blind_window_px) - s.ref_blind);
+        if (degraded.empty() && r.blind_fraction > p.max_blind_fraction)
+          degraded = std::to_string(static_cast<int>(std::round(100 * r.blind_fraction))) +
+                     " % of the image is blind (no readings in patches wider than a shadow): the sensor is obstructed "
+                     "or something is closer than its range";
+        r.occluded_fraction = occludedFraction(view, ref, T, p.occluder_margin_m, p.registration.noise);
+        if (degraded.empty() && r.occluded_fraction > p.max_occluded_fraction)
+          degraded = std::to_string(static_cast<int>(std::round(100 * r.occluded_fraction))) +
+                     " % of the view is something new in front of the wall (a person?)";
       }
     }
   }
@@ -243,7 +336,7 @@ FrameResult Propagator::processView(ScanView& view) {
     const double tol = std::max(0.005, 3.0 * p.registration.noise.sigma(x.z()));
     if (!region.contains(region.frame.to2d(x), tol)) growth.push_back(x);
   }
-  if (!lost && !growth.empty()) region.grow(growth);
+  if (!lost && degraded.empty() && !growth.empty()) region.grow(growth);
   classifyAndFit(view, r.plane, region, p, r);
 
   // Match this frame's cylinders to the world model's (obstacles never move).
@@ -259,7 +352,7 @@ FrameResult Propagator::processView(ScanView& view) {
       }
   }
   r.matched_obstacles = matched.size();
-  if (!lost && p.feedback && static_cast<int>(matched.size()) >= p.feedback_params.min_obstacles) {
+  if (!lost && degraded.empty() && p.feedback && static_cast<int>(matched.size()) >= p.feedback_params.min_obstacles) {
     const auto fb = planeFromContactLines(matched, r.plane, p.feedback_params.min_spread_m);
     if (fb) {
       const double ang = planeAngle(*fb, r.plane) * 180.0 / M_PI;
@@ -281,12 +374,23 @@ FrameResult Propagator::processView(ScanView& view) {
 
   if (lost) {
     r.status = FrameStatus::Lost;
+  } else if (!degraded.empty()) {
+    // Registered, but not trusted enough to become a reference or to grow the wall region; the next guess
+    // chains from it (its registration is the best estimate of where the camera is).
+    r.status = FrameStatus::Degraded;
+    r.message = degraded;
+    s.last_odometry = view.odometry;
+    s.last_T = T;
   } else {
+    s.last_odometry = view.odometry;
+    s.last_T = T;
     if (p.strategy == Strategy::Naive) {
+      s.last_T = Pose::Identity();
       s.ref_plane = r.plane;
       s.ref_region = region;
       s.ref_pose = r.pose;
       s.ref_index = k;
+      s.ref_blind = blindFraction(view, p.blind_window_px);
       ensureNormals(view, p.scan);
       std::swap(*s.ref, view);  // the old reference's buffers are reused for the next frame
       s.refiner->setTarget(*s.ref);

@@ -44,6 +44,9 @@ std::string frameToJson(const FrameResult& r, int indent) {
   j["icp_iterations"] = r.icp_iterations;
   j["inlier_fraction"] = r.inlier_fraction;
   j["overlap_fraction"] = r.overlap_fraction;
+  j["odometry_sigmas"] = r.odometry_sigmas;
+  j["blind_fraction"] = r.blind_fraction;
+  j["occluded_fraction"] = r.occluded_fraction;
   j["matched_obstacles"] = r.matched_obstacles;
   j["reference"] = r.reference_index;
   j["labels"] = {{"wall", r.counts.wall}, {"obstacle", r.counts.obstacle}, {"other", r.counts.other}};

@@ -11,6 +11,7 @@ add_library(demoseg_sim
   scenario.cpp
   simulate.cpp
   preview.cpp
+  faults.cpp
 )
 add_library(demoseg::sim ALIAS demoseg_sim)
 set_target_properties(demoseg_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME demoseg_sim

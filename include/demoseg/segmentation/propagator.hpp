@@ -41,6 +41,25 @@ struct PropagatorParams {
   double max_correction_m = 0.2;       ///< refinement moved the initial guess farther than this: divergence
   double max_correction_deg = 10.0;
   std::size_t min_valid_points = 2000; ///< a frame with fewer readings cannot be registered
+  // A registered frame is Degraded (docs/segmentation.md, "Status and failures") when:
+  /// the registration moved the odometry's guess by more than this many standard deviations of the odometry
+  /// prior (in translation or in rotation): an odometry fault (jump, freeze, slip) or a camera that moved on
+  /// its mount. 0 disables the check.
+  double max_odometry_sigmas = 5.0;
+  /// more of the image than this is blind: no reading in windows wider than any projector shadow can be
+  /// (`blind_window_px`, full-resolution pixels), beyond what the reference frame had (a dusty, wet or
+  /// covered sensor; something closer than its minimum range). 1 disables the check.
+  double max_blind_fraction = 0.05;
+  int blind_window_px = 40;
+  /// more of the registered samples than this lie in front of the reference surface by more than
+  /// `occluder_margin_m`: something that was not there stands between the camera and the wall (a person).
+  /// Demolition only ever takes surface away. 1 disables the check.
+  double max_occluded_fraction = 0.02;
+  double occluder_margin_m = 0.05;
+  /// The odometry is trusted for the motion since the last registered frame, not for the whole way from the
+  /// reference: the guess is the last estimate times the odometry increment since then, so an odometry fault
+  /// (a jump, a freeze) costs one frame instead of every later one.
+  bool chain_odometry = true;
   /// OpenMP threads of the per-pixel stages (preparation, normals, classification). 1 spawns none: the
   /// robot's planner and controller share the CPU, and one core already keeps up with the sensor.
   int threads = 1;
@@ -57,7 +76,10 @@ struct PropagatorParams {
 PropagatorParams variantParams(const std::string& variant);
 std::vector<std::string> variantNames();
 
-enum class FrameStatus { Ok, Feedback, Lost };
+/// Ok / Feedback: the plane is trusted. Degraded: the plane was registered, but the frame or the odometry
+/// showed a fault (docs/segmentation.md, "Status and failures"): it is kept as the best estimate, and a robot
+/// should not start a move on it. Lost: registration failed; the plane is only the odometry's guess.
+enum class FrameStatus { Ok, Feedback, Lost, Degraded };
 const char* toString(FrameStatus s);
 
 struct FrameResult {
@@ -77,6 +99,11 @@ struct FrameResult {
   double fitness_m = 0.0;           ///< RMS point-to-plane residual against the reference (0 on frame 0)
   double inlier_fraction = 1.0;
   double overlap_fraction = 1.0;
+  /// The registration's correction of the odometry guess, in standard deviations of the odometry prior (the
+  /// larger of translation and rotation; 0 without odometry or on frame 0).
+  double odometry_sigmas = 0.0;
+  double blind_fraction = 0.0;     ///< of the image, blind beyond the reference frame (see max_blind_fraction)
+  double occluded_fraction = 0.0;  ///< of the registered samples, in front of the reference surface
   double time_ms = 0.0;
   std::map<std::string, double> stages_ms;
 };
