@@ -3,7 +3,10 @@
 // must reject (item 4 and 7 of issue 10).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <ctime>
+#include <iostream>
 #include <filesystem>
 #include <limits>
 
@@ -25,6 +28,17 @@ namespace fs = std::filesystem;
 using namespace demoseg;
 
 namespace {
+
+double threadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
 
 const std::string kMockup = std::string(DEMOSEG_SOURCE_DIR) + "/data/mockup30";
 
@@ -82,9 +96,12 @@ TEST_CASE("a rosbag of mockup30 through the node's processor gives the library's
   // The library on the folder, as `demoseg segment data/mockup30` runs it.
   Propagator lib(toolParams());
   std::vector<FrameResult> expected;
+  std::vector<double> lib_ms, node_ms;  // thread CPU time a frame, for the report line below (not asserted)
   for (std::size_t k = 0; k < ds.size(); ++k) {
     const auto f = ds.frame<pcl::PointXYZ>(k);
+    const double t0 = threadCpuMs();
     expected.push_back(lib.process(*f.cloud, ds.camera(), f.odometry, f.timestamp));
+    lib_ms.push_back(threadCpuMs() - t0);
   }
 
   // The bag, message by message, as the node receives it: tf into a buffer, CameraInfo, then the cloud.
@@ -107,7 +124,9 @@ TEST_CASE("a rosbag of mockup30 through the node's processor gives the library's
       REQUIRE(odom.pose);
       // The pose survives tf (double precision end to end) to rounding.
       CHECK((odom.pose->matrix() - ds.odometry(k).matrix()).cwiseAbs().maxCoeff() < 1e-12);
+      const double t0 = threadCpuMs();
       const auto out = node.process(*cloud, *camera, odom);
+      node_ms.push_back(threadCpuMs() - t0);
       REQUIRE(out.ok);
       const auto& e = expected[k];
       INFO("frame " << k);
@@ -126,6 +145,10 @@ TEST_CASE("a rosbag of mockup30 through the node's processor gives the library's
       ++k;
     }
   }
+  // Frame 0 (RANSAC) is not what a 30 Hz stream pays: the median is.
+  std::cout << "ros: mockup30 thread CPU a frame (median of " << ds.size() << "): library " << median(lib_ms)
+            << " ms, node processor (PointCloud2 -> PCL, propagator, labels cloud, markers, JSON) " << median(node_ms)
+            << " ms\n";
   CHECK(clouds == ds.size());
   CHECK(node.stats().processed == ds.size());
   CHECK(node.stats().rejected == 0);

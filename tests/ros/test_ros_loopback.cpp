@@ -211,6 +211,7 @@ TEST_CASE("demoseg_node drops stale clouds instead of queueing them, and counts 
   const auto p0 = w.graph.progress(before);
   // 15 clouds back to back (a 4.9 MB cloud takes a few ms to send; a frame ~15 ms and more to segment).
   const std::size_t burst = 15;
+  const double cpu0 = w.node.cpuMs();
   for (std::size_t k = 5; k < 5 + burst; ++k) {
     w.graph.sendTf(w.frames[k].tf);
     w.graph.send(w.frames[k], false);
@@ -233,12 +234,56 @@ TEST_CASE("demoseg_node drops stale clouds instead of queueing them, and counts 
   const std::size_t processed = p["processed"].get<std::size_t>() - p0["processed"].get<std::size_t>();
   const std::size_t dropped = p["dropped"].get<std::size_t>() - p0["dropped"].get<std::size_t>();
   INFO("burst of " << burst << ": " << processed << " processed, " << dropped << " dropped");
-  std::cout << "loopback: burst of " << burst << " clouds: " << processed << " processed, " << dropped << " dropped\n";
+  const double cpu = w.node.cpuMs() - cpu0;
+  // A figure for docs/ros.md, not asserted: the node process's CPU (all its threads: roscpp receiving all 15
+  // clouds, tf, segmenting the ones it kept, publishing) per segmented cloud.
+  std::cout << "loopback: burst of " << burst << " clouds: " << processed << " processed, " << dropped
+            << " dropped; demoseg_node CPU " << cpu << " ms in all, " << (processed ? cpu / processed : 0.0)
+            << " ms per processed cloud\n";
   // Every cloud is accounted for: segmented or dropped as stale, none queued up, none lost silently.
   CHECK(processed + dropped == burst);
   CHECK(statuses == processed);
   CHECK(p["rejected"] == p0["rejected"]);
   CHECK(last["dropped"] == p["dropped"]);
+}
+
+TEST_CASE("demoseg_node under a 30 Hz stream: every cloud segmented or dropped, and what it costs", "[ros][loopback]") {
+  auto& w = world();
+  const std::size_t before = w.graph.statusCount();
+  const auto p0 = w.graph.progress(before);
+  // Frames 5-19 three times over (the refined variant registers every frame to frame 0, so the order does
+  // not matter), restamped 1/30 s apart after the last one sent, and paced at 30 Hz as a Kinect delivers them.
+  const std::size_t n = 45;
+  const double cpu0 = w.node.cpuMs();
+  const auto start = ros::WallTime::now();
+  ros::Time last_stamp;
+  for (std::size_t i = 0; i < n; ++i) {
+    auto f = w.frames[5 + i % 15];
+    f.cloud.header.stamp = w.frames[19].cloud.header.stamp + ros::Duration(10.0 + static_cast<double>(i) / 30.0);
+    f.tf.header.stamp = f.info.header.stamp = last_stamp = f.cloud.header.stamp;
+    w.graph.sendTf(f.tf);
+    w.graph.send(f, false);
+    const ros::WallTime next = start + ros::WallDuration(static_cast<double>(i + 1) / 30.0);
+    if (next > ros::WallTime::now()) (next - ros::WallTime::now()).sleep();
+  }
+  const double stream_s = (ros::WallTime::now() - start).toSec();
+  nlohmann::json last;
+  const auto end = ros::WallTime::now() + ros::WallDuration(60.0);
+  while (ros::WallTime::now() < end && last.is_null()) {
+    const auto s = w.graph.waitStatus(before + 1, 1.0);
+    if (!s.empty() && s.back()["stamp"] == last_stamp.toSec()) last = s.back();
+  }
+  REQUIRE(!last.is_null());
+  const double cpu = w.node.cpuMs() - cpu0;
+  const std::size_t statuses = w.graph.statusCount() - before;
+  const auto p = w.graph.progress(p0["received"].get<std::size_t>() + statuses);
+  const std::size_t processed = p["processed"].get<std::size_t>() - p0["processed"].get<std::size_t>();
+  const std::size_t dropped = p["dropped"].get<std::size_t>() - p0["dropped"].get<std::size_t>();
+  std::cout << "loopback: " << n << " clouds at 30 Hz (" << stream_s << " s): " << processed << " segmented, " << dropped
+            << " dropped; demoseg_node CPU " << cpu << " ms (" << cpu / stream_s / 10.0 << " % of one core), "
+            << (processed ? cpu / processed : 0.0) << " ms per segmented cloud\n";
+  CHECK(processed + dropped == n);
+  CHECK(p["rejected"] == p0["rejected"]);
 }
 
 TEST_CASE("demoseg_node rejects bad clouds and poses with an error log and a status, and keeps running",
