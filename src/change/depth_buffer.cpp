@@ -48,17 +48,28 @@ bool DepthBuffer::fitPinhole(const Scan& scan) {
   if (!(fx > 0) || !(fy > 0)) return false;
   depth_.assign(scan.points.size(), 0.0f);
   index_.assign(scan.points.size(), -1);
-  for (int v = 0; v < scan.height; ++v)
+  // In float: |fx x| < 2^11 px for any Kinect point, so the rounding (< 1e-3 px) is far below the 0.5 px
+  // test, and the pass costs half the double version's instructions (callgrind: 15 % of a whole diff).
+  const float fxf = static_cast<float>(fx), fyf = static_cast<float>(fy);
+  const float cxf = static_cast<float>(cx), cyf = static_cast<float>(cy);
+  for (int v = 0; v < scan.height; ++v) {
+    const float cy_v = cyf - static_cast<float>(v);
+    const std::size_t row = static_cast<std::size_t>(v) * scan.width;
     for (int u = 0; u < scan.width; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * scan.width + u;
+      const std::size_t i = row + u;
       const auto& p = scan.points[i];
-      if (!finite(p) || !(p.z() > 0.0f)) continue;
+      const float z = p.z();
+      // One test for all three coordinates: the sum is finite only if each is (or it overflows: such a
+      // point is no Kinect reading either).
+      if (!(z > 0.0f) || !std::isfinite(p.x() + p.y() + z)) continue;
       // |fx x/z + cx - u| > 0.5 without a division per pixel (z > 0).
-      const double z = p.z();
-      if (std::abs(fx * p.x() + (cx - u) * z) > 0.5 * z || std::abs(fy * p.y() + (cy - v) * z) > 0.5 * z) return false;
-      depth_[i] = p.z();
+      if (std::abs(fxf * p.x() + (cxf - static_cast<float>(u)) * z) > 0.5f * z ||
+          std::abs(fyf * p.y() + cy_v * z) > 0.5f * z)
+        return false;
+      depth_[i] = z;
       index_[i] = static_cast<std::int32_t>(i);
     }
+  }
   fx_ = static_cast<float>(fx), fy_ = static_cast<float>(fy), cx_ = static_cast<float>(cx), cy_ = static_cast<float>(cy);
   return true;
 }

@@ -91,7 +91,9 @@ using detail::Visibility;
 using detail::VoxelKey;
 
 double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
-bool finite(const Eigen::Vector3f& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
+// One test instead of three (5 % of the diff's instructions went to this): the sum is finite only if every
+// coordinate is, or it overflows (|x| > 1e38 m: no sensor reading either, and now rejected as such).
+bool finite(const Eigen::Vector3f& p) { return std::isfinite(p.x() + p.y() + p.z()); }
 
 // The leaf grid of an octomap::OcTree of leaf size `size`, to the bit: OctoMap's coordToKey computes
 // floor(coordinate * (1.0 / resolution)) in double from its float coordinates, and so does this.
@@ -102,6 +104,21 @@ struct Grid {
     return VoxelKey::pack(static_cast<std::int64_t>(std::floor(inv * p.x())), static_cast<std::int64_t>(std::floor(inv * p.y())),
                           static_cast<std::int64_t>(std::floor(inv * p.z())));
   }
+};
+
+// A rigid transform applied as R p + t: Eigen's Isometry3f product went through an out-of-line call per
+// point (callgrind: 3 % of the diff on 2 x 307k points); this one inlines.
+struct Rigid {
+  Eigen::Matrix3f R;
+  Eigen::Vector3f t;
+  explicit Rigid(const Eigen::Isometry3f& T) : R(T.linear()), t(T.translation()) {}
+  // Spelled out: as R * p + t Eigen emitted an out-of-line assignment loop as well.
+  [[gnu::always_inline]] Eigen::Vector3f operator*(const Eigen::Vector3f& p) const {
+    return {R(0, 0) * p.x() + R(0, 1) * p.y() + R(0, 2) * p.z() + t.x(),
+            R(1, 0) * p.x() + R(1, 1) * p.y() + R(1, 2) * p.z() + t.y(),
+            R(2, 0) * p.x() + R(2, 1) * p.y() + R(2, 2) * p.z() + t.z()};
+  }
+  const Eigen::Matrix3f& linear() const { return R; }
 };
 
 struct PlaneGrid {
@@ -134,7 +151,7 @@ class TileMask {
   TileMask() = default;
   template <typename Fill>
   TileMask(int width, int height, Fill&& fill, int dilate_tiles = 1)
-      : w_(width), tw_((width + kTile - 1) / kTile), th_((height + kTile - 1) / kTile) {
+      : w_(width), h_(height), tw_((width + kTile - 1) / kTile), th_((height + kTile - 1) / kTile) {
     std::vector<char> raw(static_cast<std::size_t>(tw_) * th_, 0);
     fill([&](int px) { raw[static_cast<std::size_t>((px / w_) / kTile * tw_ + (px % w_) / kTile)] = 1; });
     tiles_.assign(raw.size(), 0);
@@ -151,9 +168,30 @@ class TileMask {
   bool near(int px) const {
     return tiles_.empty() || tiles_[static_cast<std::size_t>((px / w_) / kTile * tw_ + (px % w_) / kTile)];
   }
+  // Calls f(px) for every pixel of the n-pixel image near a mark, in increasing px order (as a loop over
+  // px testing near() would), visiting only the marked tiles' rows and columns: the marks cover a few
+  // percent of a frame, and near() cost two integer divisions per pixel (8 % of the diff). An empty
+  // mask, or an image that is not the mask's, visits every pixel.
+  template <typename F>
+  void forEachNear(std::size_t n, F&& f) const {
+    if (tiles_.empty() || n != static_cast<std::size_t>(w_) * h_) {
+      for (std::size_t px = 0; px < n; ++px) f(px);
+      return;
+    }
+    for (int ty = 0; ty < th_; ++ty) {
+      const char* row = &tiles_[static_cast<std::size_t>(ty) * tw_];
+      if (std::find(row, row + tw_, 1) == row + tw_) continue;
+      for (int v = ty * kTile; v < std::min(h_, (ty + 1) * kTile); ++v)
+        for (int tx = 0; tx < tw_; ++tx) {
+          if (!row[tx]) continue;
+          const std::size_t base = static_cast<std::size_t>(v) * w_;
+          for (int u = tx * kTile; u < std::min(w_, (tx + 1) * kTile); ++u) f(base + u);
+        }
+    }
+  }
 
  private:
-  int w_ = 1, tw_ = 0, th_ = 0;
+  int w_ = 1, h_ = 0, tw_ = 0, th_ = 0;
   std::vector<char> tiles_;
 };
 
@@ -394,8 +432,8 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   const std::vector<Eigen::Vector3f>& B = inCommon(before, B_moved);
   const std::vector<Eigen::Vector3f>& A = inCommon(after, A_moved);
   const detail::DepthBuffer bufB(before), bufA(after);
-  const Eigen::Isometry3f Tb_inv = before.T_common_sensor.inverse().cast<float>();
-  const Eigen::Isometry3f Ta_inv = after.T_common_sensor.inverse().cast<float>();
+  const Rigid Tb_inv(before.T_common_sensor.inverse().cast<float>());
+  const Rigid Ta_inv(after.T_common_sensor.inverse().cast<float>());
   R.stages_ms["buffers"] = msSince(t);
 
   // Depth change along a ray that counts as a moved surface: the larger of half a leaf (registration error
@@ -541,18 +579,18 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
       }
   }) : TileMask();
   if (!vs.empty()) {
-    for (std::size_t i = 0; i < B.size(); ++i)
-      if (judged[i] && weight[i] <= 0.0f && near_b.near(static_cast<int>(i))) {
-        const std::uint32_t v = vox.find(grid.key(B[i]));
-        if (v == FlatIndex::kNone) continue;
-        vs[v].kept += status[i] == Visibility::Kept;
-        ++vs[v].judged;
-      }
-    for (std::size_t j = 0; j < A.size(); ++j)
-      if (near_a.near(static_cast<int>(j)) && finite(A[j])) {
-        const std::uint32_t v = vox.find(grid.key(A[j]));
-        if (v != FlatIndex::kNone) vs[v].after_occupied = true;
-      }
+    near_b.forEachNear(B.size(), [&](std::size_t i) {
+      if (!judged[i] || weight[i] > 0.0f) return;
+      const std::uint32_t v = vox.find(grid.key(B[i]));
+      if (v == FlatIndex::kNone) return;
+      vs[v].kept += status[i] == Visibility::Kept;
+      ++vs[v].judged;
+    });
+    near_a.forEachNear(A.size(), [&](std::size_t j) {
+      if (!finite(A[j])) return;
+      const std::uint32_t v = vox.find(grid.key(A[j]));
+      if (v != FlatIndex::kNone) vs[v].after_occupied = true;
+    });
   }
   // A leaf is demolished when most of its observed before surface is seen through and no after point
   // occupies it: occupied before, not after (Sect. 4.6), confirmed as free space rather than unobserved.
@@ -814,16 +852,16 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
                                            }
                                        }, dilate)
                                      : TileMask();
-    for (std::uint32_t j = 0; j < A.size(); ++j) {
-      if (!near_region.near(static_cast<int>(j)) || !finite(A[j])) continue;
+    near_region.forEachNear(A.size(), [&](std::size_t j) {
+      if (!finite(A[j])) return;
       int px;
-      if (classify(Tb_inv * A[j], bufB, px) != Visibility::Hidden) continue;
+      if (classify(Tb_inv * A[j], bufB, px) != Visibility::Hidden) return;
       const std::int32_t ib = bufB.pointAt(px);
-      if (ib < 0 || point_region[static_cast<std::size_t>(ib)] < 0) continue;
-      if (wall.signedDistance(A[j].cast<double>()) < -P.max_depth_m) continue;
-      new_idx.push_back(j);
+      if (ib < 0 || point_region[static_cast<std::size_t>(ib)] < 0) return;
+      if (wall.signedDistance(A[j].cast<double>()) < -P.max_depth_m) return;
+      new_idx.push_back(static_cast<std::uint32_t>(j));
       new_region.push_back(point_region[static_cast<std::size_t>(ib)]);
-    }
+    });
   }
   FlatIndex new_vox(std::max<std::size_t>(64, new_idx.size() / 4));
   std::vector<std::uint32_t> new_vox_of(new_idx.size());
@@ -836,11 +874,11 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     }
   }) : TileMask();
   if (new_vox.size())
-    for (std::size_t i = 0; i < B.size(); ++i)
-      if (near_new.near(static_cast<int>(i)) && finite(B[i])) {
-        const std::uint32_t v = new_vox.find(grid.key(B[i]));
-        if (v != FlatIndex::kNone) in_before[v] = 1;
-      }
+    near_new.forEachNear(B.size(), [&](std::size_t i) {
+      if (!finite(B[i])) return;
+      const std::uint32_t v = new_vox.find(grid.key(B[i]));
+      if (v != FlatIndex::kNone) in_before[v] = 1;
+    });
   // Per region: the removed (front) sheet and the new (back) sheet.
   std::vector<std::vector<Eigen::Vector3f>> front_pts(R.regions.size()), back_pts(R.regions.size());
   // A front point must share its area cell with two other demolished points: a lone false see-through
@@ -929,7 +967,7 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     // Obstacles in front of the wall (tubes: their visible surface is at least one radius, >= 1.25 cm, in
     // front) are not wall: excavation only ever removes material, so a wall point is never in front of the
     // plane by more than the noise tolerance. Cells they occlude are filled below.
-    auto obstacle = [&](const Eigen::Vector3f& p, const Eigen::Isometry3f& T_sensor_common) {
+    auto obstacle = [&](const Eigen::Vector3f& p, const Rigid& T_sensor_common) {
       return wall.signedDistance(p.cast<double>()) > tolerance((T_sensor_common * p).z());
     };
     auto cellOf = [&](const Eigen::Vector3f& p) {
