@@ -38,3 +38,10 @@ demoseg_set_warnings(bench_designation)
 add_executable(bench_demolition bench_demolition.cpp)
 target_link_libraries(bench_demolition PRIVATE demoseg::autonomy)
 demoseg_set_warnings(bench_demolition)
+
+# Soak (issue 11, item 2): 10,000 frames of the looped mock-up sequences through the propagator and the diff;
+# resident memory, per-frame thread CPU, lost frames against the ground truth (docs/reliability.md).
+add_executable(bench_soak bench_soak.cpp)
+target_link_libraries(bench_soak PRIVATE demoseg::core demoseg::sim)
+target_compile_definitions(bench_soak PRIVATE DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+demoseg_set_warnings(bench_soak)
