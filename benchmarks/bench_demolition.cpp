@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   std::printf("%4s %-8s %7s %9s %6s %10s %12s %12s %10s %10s", "seed", "status", "pushes", "bricks", "coll",
               "prog.err", "area.err.max", "area.err.med", "step.med", "step.p95");
   if (walled_in) std::printf(" %8s", "wi.push");
-  if (designation) std::printf(" %9s %6s %8s", "axis.err", "no-go", "hri.cpu");
+  if (designation) std::printf(" %9s %6s %8s %8s", "axis.err", "no-go", "refused", "hri.cpu");
   std::printf("\n");
   int walled_in_pushes = 0;
   double worst_axis = 0;
@@ -76,7 +76,8 @@ int main(int argc, char** argv) {
       for (double e : d->tube_axis_error_m) axis = std::max(axis, e);
       if (d->tube_axis_error_m.size() != std::size_t(d->true_tubes)) axis = -1;  // a tube not designated
       worst_axis = axis < 0 ? 1e9 : std::max(worst_axis, axis);
-      std::printf(" %7.1fmm %6zu %6.0fms", 1e3 * axis, rep.designated.no_go.size(), d->cpu_ms);
+      std::printf(" %7.1fmm %6zu %8zu %6.0fms", 1e3 * axis, rep.designated.no_go.size(), d->designated.rejected.size(),
+                  d->cpu_ms);
     } else if (designation) {
       std::printf(" %9s", "none");
       worst_axis = 1e9;

@@ -219,6 +219,7 @@ struct DemolitionLoop::Impl {
   std::vector<robot::Capsule> designated;  // model frame
   std::vector<std::vector<Eigen::Vector3d>> no_go;  // model frame, on the wall's face
   std::vector<Eigen::Vector3d> waypoints;
+  std::vector<std::string> rejected_input;  // Designated::rejected
   std::function<void(const Snapshot&)> on_survey;
   mutable std::vector<std::vector<std::pair<double, double>>> zones;  // per course: designatedZones()
   mutable bool zones_valid = false;
@@ -647,6 +648,7 @@ struct DemolitionLoop::Impl {
   // the face, a no-go polygon within 3 cm of it). Returns one message per primitive that is not.
   std::vector<std::string> validateDesignated() const {
     std::vector<std::string> bad;
+    for (const std::string& r : rejected_input) bad.push_back("designation sequence refused: " + r);
     const double tol = 0.02;
     const auto mm = [](double v) { return std::to_string(int(std::lround(1000 * v))); };
     const auto place = [&](const Eigen::Vector3d& q, double front_min, double front_max) -> std::string {
@@ -1193,7 +1195,7 @@ struct DemolitionLoop::Impl {
   // Back to the survey pose for a last look at the whole wall.
   DemolitionReport& finish(DemolitionReport& rep) {
     if (truth) rep.true_progress = truth->trueProgress();
-    rep.designated = Designated{designated, no_go, waypoints};
+    rep.designated = Designated{designated, no_go, waypoints, rejected_input};
     const Pose target = T_cam_base;  // the survey pose, model frame
     std::string why;
     for (int it = 0; it < 2; ++it) {
@@ -1224,6 +1226,7 @@ void DemolitionLoop::addDesignated(const Designated& d) {
   addDesignatedObstacles(d.tubes);
   impl_->no_go.insert(impl_->no_go.end(), d.no_go.begin(), d.no_go.end());
   impl_->waypoints.insert(impl_->waypoints.end(), d.waypoints.begin(), d.waypoints.end());
+  impl_->rejected_input.insert(impl_->rejected_input.end(), d.rejected.begin(), d.rejected.end());
 }
 
 void DemolitionLoop::onSurvey(std::function<void(const Snapshot&)> callback) { impl_->on_survey = std::move(callback); }

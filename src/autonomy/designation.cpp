@@ -27,7 +27,10 @@ double polylineDistance(const Eigen::Vector3d& p, const std::vector<Eigen::Vecto
 Designated toDesignated(const std::vector<hri::SequenceResult>& sequences) {
   Designated d;
   for (const hri::SequenceResult& s : sequences) {
-    if (!s.primitive) continue;
+    if (!s.primitive) {
+      d.rejected.push_back(std::string(hri::toString(s.status)) + ": " + s.message);
+      continue;
+    }
     const hri::DesignatedPrimitive& p = *s.primitive;
     if (p.kind == hri::PrimitiveKind::WalledInTube) {
       const auto caps = p.capsules();

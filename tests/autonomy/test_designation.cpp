@@ -199,6 +199,17 @@ TEST_CASE("a designated primitive that is not on the surveyed wall is refused by
     CHECK(rep.status == "designation_rejected");
     CHECK_THAT(rep.message, Catch::Contains("a region needs 3"));
   }
+  SECTION("a sequence the grammar refused (the supervisor's tube left the wall): the loop does not start") {
+    hri::SequenceResult refused;
+    refused.status = hri::SequenceStatus::OutsideWall;
+    refused.message = "walled-in tube leaves the wall between way-points 3 and 4";
+    const autonomy::Designated d = autonomy::toDesignated({refused});
+    REQUIRE(d.rejected.size() == 1);
+    CHECK(d.tubes.empty());
+    const auto rep = runWith([&](const autonomy::Snapshot&) { return d; });
+    CHECK(rep.status == "designation_rejected");
+    CHECK_THAT(rep.message, Catch::Contains("outside_wall") && Catch::Contains("leaves the wall between way-points 3 and 4"));
+  }
   SECTION("the same tube on the wall is accepted (the check is not a blanket refusal)") {
     autonomy::SimRobotParams sp;
     sp.seed = 2;

@@ -83,6 +83,9 @@ struct Designated {
   std::vector<robot::Capsule> tubes;                ///< walled-in tubes, one capsule per axis segment
   std::vector<std::vector<Eigen::Vector3d>> no_go;  ///< no-go regions: polygons on the wall's face
   std::vector<Eigen::Vector3d> waypoints;           ///< the way-points they came from (drawn in the views)
+  /// Sequences the designation could not turn into a primitive (hri's status and message, e.g. outside_wall):
+  /// the supervisor meant something the robot does not have, so the loop does not start while any is here.
+  std::vector<std::string> rejected;
 };
 
 struct DemolitionParams {

@@ -26,8 +26,8 @@ struct DesignationRun {
   int true_tubes = 0;                          ///< walled-in tubes the supervisor designated
 };
 
-/// The loop's constraints from hri's primitives (the same frame): tubes as capsules, no-go polygons, and
-/// the way-points of the sequences that made a primitive.
+/// The loop's constraints from hri's primitives (the same frame): tubes as capsules, no-go polygons, the
+/// way-points of the sequences that made a primitive, and every sequence that made none (status: message).
 Designated toDesignated(const std::vector<hri::SequenceResult>& sequences);
 
 /// Runs demoseg::hri over every frame of `episode` and fills the truth figures from the episode.

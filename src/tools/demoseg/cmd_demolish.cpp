@@ -81,7 +81,7 @@ void addDemolish(CLI::App& app, Runner& run) {
     double wall_width = 0, wall_height = 0;
     std::vector<double> brick;
     int tubes = -1, walled_in = -1;
-    bool designation = false, no_go = true, no_step_views = false, quiet = false;
+    bool designation = false, tubes_only = false, no_step_views = false, quiet = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--scenario", o->scenario, "scenario (mockup)")->capture_default_str();
@@ -97,7 +97,7 @@ void addDemolish(CLI::App& app, Runner& run) {
   cmd->add_flag("--designation", o->designation,
                 "before demolishing, the supervisor designates the walled-in tubes and a no-go region with the laser "
                 "(simulated, detected by demoseg::hri from the robot's camera at the survey pose)");
-  cmd->add_flag("!--no-no-go", o->no_go, "with --designation: designate the walled-in tubes only");
+  cmd->add_flag("--tubes-only", o->tubes_only, "with --designation: designate the walled-in tubes, no no-go region");
   cmd->add_flag("--no-step-views", o->no_step_views, "skip the per-step augmented PNGs");
   cmd->add_flag("--quiet", o->quiet, "print only the summary line");
   cmd->callback([&run, o] {
@@ -131,7 +131,7 @@ void addDemolish(CLI::App& app, Runner& run) {
       std::optional<sim::DesignationEpisode> episode;
       if (o->designation) {
         loop.onSurvey([&](const autonomy::Snapshot&) {
-          episode.emplace(robot.designationEpisode({}, o->no_go));
+          episode.emplace(robot.designationEpisode({}, !o->tubes_only));
           if (!o->quiet) std::printf("demolish: designation episode, %d frames at 30 Hz\n", episode->frames());
           designation = autonomy::runDesignation(*episode);
           loop.addDesignated(designation->designated);
