@@ -95,7 +95,7 @@ TEST_CASE("wall size, brick size and tube count parameters", "[autonomy][sim]") 
   CHECK_THROWS_AS(p.setWall(0, 0.6, Eigen::Vector3d(0.1, 0.05, 0.04)), ParameterError);
 }
 
-TEST_CASE("an omnidirectional move without noise does what was commanded; odometry sees the scale error",
+TEST_CASE("an omnidirectional move without noise does what was commanded, and odometry sees the scale error",
           "[autonomy][sim]") {
   sim::RobotParams rp;
   rp.slip_lateral_per_m = rp.yaw_slip_rad_per_sqrt_m = rp.odom_noise_per_m = rp.odom_yaw_walk_rad_per_sqrt_m = 0;
@@ -112,7 +112,7 @@ TEST_CASE("an omnidirectional move without noise does what was commanded; odomet
   CHECK(r.odometry().yaw == Approx(0.3 * k));
 }
 
-TEST_CASE("an arm path through a tube is a collision; the parked arm is free", "[autonomy][sim]") {
+TEST_CASE("an arm path through a tube is a collision, the parked arm is free", "[autonomy][sim]") {
   autonomy::SimRobotParams sp;
   sp.seed = 2;
   autonomy::SimRobot robot(sp);

@@ -42,7 +42,7 @@ TEST_CASE("the spot must leave R before the next way-point can form", "[hri][dwe
   CHECK(w.size() == 2);
 }
 
-TEST_CASE("dropouts shorter than 200 ms do not break a dwell; longer ones do", "[hri][dwell]") {
+TEST_CASE("dropouts shorter than 200 ms do not break a dwell, longer ones do", "[hri][dwell]") {
   {
     hri::DwellDetector d;
     std::vector<hri::Waypoint> w;

@@ -28,7 +28,7 @@ hri::Waypoint wp(int i, double x, double y, double t) {
 }
 }  // namespace
 
-TEST_CASE("an open sequence becomes a walled-in tube behind the surface; a closed one a no-go polygon",
+TEST_CASE("an open sequence becomes a walled-in tube behind the surface, a closed one a no-go polygon",
           "[hri][gesture]") {
   const CameraIntrinsics cam;
   const DepthImage depth = flatWall(cam);
