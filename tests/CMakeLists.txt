@@ -1,4 +1,6 @@
 include(Catch)
+# Every catch_discover_tests() passes --warn NoTests: a test whose name the discovery mangled (CMake splits
+# a name at ';') then fails instead of passing with "No test cases matched".
 add_library(demoseg_test_main OBJECT test_main.cpp)
 target_link_libraries(demoseg_test_main PUBLIC Catch2::Catch2)
 
@@ -15,7 +17,7 @@ target_compile_definitions(demoseg_tests PRIVATE
   DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DEMOSEG_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 demoseg_set_warnings(demoseg_tests)
-catch_discover_tests(demoseg_tests TEST_PREFIX "unit: " PROPERTIES LABELS unit)
+catch_discover_tests(demoseg_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "unit: " PROPERTIES LABELS unit)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/ToolTests.cmake)
 

@@ -3,7 +3,7 @@
 add_executable(demoseg_autonomy_tests test_sim_robot.cpp test_demolition.cpp test_designation.cpp)
 target_link_libraries(demoseg_autonomy_tests PRIVATE demoseg_test_main demoseg::autonomy demoseg::sim Catch2::Catch2)
 demoseg_set_warnings(demoseg_autonomy_tests)
-catch_discover_tests(demoseg_autonomy_tests TEST_PREFIX "autonomy: " PROPERTIES LABELS autonomy TIMEOUT 1200)
+catch_discover_tests(demoseg_autonomy_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "autonomy: " PROPERTIES LABELS autonomy TIMEOUT 1200)
 
 if(TARGET demoseg_tool)
   add_test(NAME "autonomy tool: demoseg demolish rejects an unknown scenario"

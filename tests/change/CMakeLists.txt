@@ -14,7 +14,7 @@ target_compile_definitions(demoseg_change_tests PRIVATE
   DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DEMOSEG_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 demoseg_set_warnings(demoseg_change_tests)
-catch_discover_tests(demoseg_change_tests TEST_PREFIX "change: " PROPERTIES LABELS change)
+catch_discover_tests(demoseg_change_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "change: " PROPERTIES LABELS change)
 
 # The tool's diff and progress commands and the measure_demolition example as a user runs them (issue 5,
 # items 4, 7 and 8): exit codes, outputs and the messages for bad input. data/mockup30 is in the repository.

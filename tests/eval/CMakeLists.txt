@@ -4,4 +4,4 @@ target_link_libraries(demoseg_eval_tests PRIVATE demoseg_test_main demoseg::core
 target_include_directories(demoseg_eval_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_compile_definitions(demoseg_eval_tests PRIVATE DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 demoseg_set_warnings(demoseg_eval_tests)
-catch_discover_tests(demoseg_eval_tests TEST_PREFIX "eval:" PROPERTIES LABELS eval TIMEOUT 900)
+catch_discover_tests(demoseg_eval_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "eval:" PROPERTIES LABELS eval TIMEOUT 900)

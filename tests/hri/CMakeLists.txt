@@ -8,7 +8,7 @@ add_executable(demoseg_hri_tests
 )
 target_link_libraries(demoseg_hri_tests PRIVATE demoseg_test_main demoseg::hri demoseg::sim demoseg::core Catch2::Catch2)
 demoseg_set_warnings(demoseg_hri_tests)
-catch_discover_tests(demoseg_hri_tests TEST_PREFIX "hri: " PROPERTIES LABELS hri TIMEOUT 900)
+catch_discover_tests(demoseg_hri_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "hri: " PROPERTIES LABELS hri TIMEOUT 900)
 
 set(_tool $<TARGET_FILE:demoseg_tool>)
 set(_expect ${CMAKE_CURRENT_SOURCE_DIR}/expect_nonzero.cmake)

@@ -9,4 +9,4 @@ target_compile_definitions(demoseg_plot_tests PRIVATE
   DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DEMOSEG_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 demoseg_set_warnings(demoseg_plot_tests)
-catch_discover_tests(demoseg_plot_tests TEST_PREFIX "plot: " PROPERTIES LABELS unit)
+catch_discover_tests(demoseg_plot_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "plot: " PROPERTIES LABELS unit)

@@ -14,7 +14,7 @@ target_link_libraries(demoseg_kinect_tests PRIVATE demoseg_test_main demoseg::ki
 target_include_directories(demoseg_kinect_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_compile_definitions(demoseg_kinect_tests PRIVATE ${_defs})
 demoseg_set_warnings(demoseg_kinect_tests)
-catch_discover_tests(demoseg_kinect_tests TEST_SPEC "[model],[fakenect-format]" TEST_PREFIX "kinect: "
+catch_discover_tests(demoseg_kinect_tests EXTRA_ARGS --warn NoTests TEST_SPEC "[model],[fakenect-format]" TEST_PREFIX "kinect: "
                      PROPERTIES LABELS kinect)
 
 if(NOT DEMOSEG_FAKENECT_DIR)
@@ -35,7 +35,7 @@ target_compile_definitions(demoseg_fakenect_tests PRIVATE ${_defs})
 demoseg_set_warnings(demoseg_fakenect_tests)
 # Each test case runs in its own process (fakenect replays its recording once per process). Property values
 # must not be lists here (catch_discover_tests splits them): the tests set FAKENECT_PATH themselves.
-catch_discover_tests(demoseg_fakenect_tests TEST_PREFIX "kinect: "
+catch_discover_tests(demoseg_fakenect_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "kinect: "
                      PROPERTIES LABELS kinect ENVIRONMENT "LD_LIBRARY_PATH=${DEMOSEG_FAKENECT_DIR}"
                                 FIXTURES_REQUIRED kinect_rec TIMEOUT 120)
 
@@ -51,7 +51,7 @@ target_include_directories(demoseg_kinect_dlsym_tests PRIVATE ${CMAKE_CURRENT_SO
 target_include_directories(demoseg_kinect_dlsym_tests SYSTEM PRIVATE ${FREENECT_TEST_INCLUDE_DIRS})
 target_compile_definitions(demoseg_kinect_dlsym_tests PRIVATE ${_defs})
 demoseg_set_warnings(demoseg_kinect_dlsym_tests)
-catch_discover_tests(demoseg_kinect_dlsym_tests TEST_PREFIX "kinect: "
+catch_discover_tests(demoseg_kinect_dlsym_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "kinect: "
                      PROPERTIES LABELS kinect ENVIRONMENT "LD_LIBRARY_PATH=${DEMOSEG_FAKENECT_DIR}"
                                 FIXTURES_REQUIRED kinect_rec TIMEOUT 120)
 
@@ -82,7 +82,7 @@ add_test(NAME "kinect: tool: record --kinect records the fakenect replay as a da
 set_tests_properties("kinect: tool: record --kinect records the fakenect replay as a dataset" PROPERTIES
                      LABELS "kinect;tool;fakenect" FIXTURES_REQUIRED kinect_rec FIXTURES_SETUP kinect_outputs TIMEOUT 300
                      PASS_REGULAR_EXPRESSION "record: 30 frames written")
-catch_discover_tests(demoseg_kinect_tests TEST_SPEC "[compare]" TEST_PREFIX "kinect: "
+catch_discover_tests(demoseg_kinect_tests EXTRA_ARGS --warn NoTests TEST_SPEC "[compare]" TEST_PREFIX "kinect: "
                      PROPERTIES LABELS kinect FIXTURES_REQUIRED kinect_outputs)
 
 add_test(NAME "kinect: tool: the end of a fakenect replay is reported as a stall, exit 6, valid JSON"

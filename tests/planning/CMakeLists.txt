@@ -10,7 +10,7 @@ if(TARGET bench_planning)
   add_dependencies(demoseg_planning_tests bench_planning)
 endif()
 demoseg_set_warnings(demoseg_planning_tests)
-catch_discover_tests(demoseg_planning_tests TEST_PREFIX "planning: " PROPERTIES LABELS planning TIMEOUT 600)
+catch_discover_tests(demoseg_planning_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "planning: " PROPERTIES LABELS planning TIMEOUT 600)
 
 # The tool, as a user runs it.
 if(TARGET demoseg_tool)

@@ -7,7 +7,7 @@ target_link_libraries(demoseg_reliability_tests PRIVATE demoseg_test_main demose
 target_include_directories(demoseg_reliability_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(demoseg_reliability_tests PRIVATE DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 demoseg_set_warnings(demoseg_reliability_tests)
-catch_discover_tests(demoseg_reliability_tests TEST_PREFIX "reliability:" PROPERTIES LABELS reliability TIMEOUT 900)
+catch_discover_tests(demoseg_reliability_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "reliability:" PROPERTIES LABELS reliability TIMEOUT 900)
 
 # The soak's CI version (item 2): 2,000 frames of the looped mock-up sequences through the propagator and the
 # diff; fails on resident-memory growth of 5 MB or more after frame 1,000, on a lost frame the ground truth

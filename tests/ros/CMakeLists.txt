@@ -8,7 +8,7 @@ target_link_libraries(demoseg_ros_tests PRIVATE demoseg_test_main demoseg::ros C
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(demoseg_ros_tests PRIVATE ${_defs})
 demoseg_set_warnings(demoseg_ros_tests)
-catch_discover_tests(demoseg_ros_tests TEST_PREFIX "ros: " PROPERTIES LABELS ros TIMEOUT 300)
+catch_discover_tests(demoseg_ros_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "ros: " PROPERTIES LABELS ros TIMEOUT 300)
 
 # One process for the loopback cases: they share one master and one node, in order (the last stops the master).
 add_executable(demoseg_ros_loopback_tests test_ros_loopback.cpp)

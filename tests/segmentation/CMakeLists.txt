@@ -13,7 +13,7 @@ target_compile_definitions(demoseg_segmentation_tests PRIVATE
   DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DEMOSEG_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 demoseg_set_warnings(demoseg_segmentation_tests)
-catch_discover_tests(demoseg_segmentation_tests TEST_PREFIX "segmentation:" PROPERTIES LABELS segmentation TIMEOUT 900)
+catch_discover_tests(demoseg_segmentation_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "segmentation:" PROPERTIES LABELS segmentation TIMEOUT 900)
 
 set(_tool $<TARGET_FILE:demoseg_tool>)
 set(_scratch ${CMAKE_CURRENT_BINARY_DIR}/tool-scratch)

@@ -14,7 +14,7 @@ target_compile_definitions(demoseg_sim_tests PRIVATE
   DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DEMOSEG_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 demoseg_set_warnings(demoseg_sim_tests)
-catch_discover_tests(demoseg_sim_tests TEST_PREFIX "sim: " PROPERTIES LABELS sim TIMEOUT 600)
+catch_discover_tests(demoseg_sim_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "sim: " PROPERTIES LABELS sim TIMEOUT 600)
 
 # The tool, as a user runs it: bad parameters are clear errors with the exit codes of docs/tool.md.
 set(_tool $<TARGET_FILE:demoseg_tool>)

@@ -70,7 +70,7 @@ TEST_CASE("arm commands are clamped to the driver's joint limits", "[youbot]") {
   CHECK_THROWS_AS(youbot::jointPositions(q, ros::Time(1)), ParameterError);
 }
 
-TEST_CASE("a stale odom stops the base; fresh odom lets it move", "[youbot][loopback]") {
+TEST_CASE("a stale odom stops the base, fresh odom lets it move", "[youbot][loopback]") {
   ros::NodeHandle nh;
   std::atomic<int> twists{0};
   std::atomic<double> last_vx{-1.0};
