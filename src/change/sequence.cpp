@@ -92,12 +92,21 @@ SequencePoses propagatedPoses(const io::Dataset& ds, const std::string& variant,
   return out;
 }
 
-std::optional<double> trueRemovedVolume(const io::Dataset& ds, std::size_t before, std::size_t after) {
+namespace {
+// scene.json's "steps" array, or nullopt when the dataset has no scene or it holds none.
+std::optional<nlohmann::json> sceneSteps(const io::Dataset& ds) {
   if (!ds.scene()) return std::nullopt;
-  const auto j = nlohmann::json::parse(ds.scene()->json, nullptr, false);
+  auto j = nlohmann::json::parse(ds.scene()->json, nullptr, false);
   if (j.is_discarded() || !j.contains("steps") || !j["steps"].is_array()) return std::nullopt;
+  return std::move(j["steps"]);
+}
+}  // namespace
+
+std::optional<double> trueRemovedVolume(const io::Dataset& ds, std::size_t before, std::size_t after) {
+  const auto steps = sceneSteps(ds);
+  if (!steps) return std::nullopt;
   std::optional<double> cb, ca;
-  for (const auto& st : j["steps"]) {
+  for (const auto& st : *steps) {
     if (!st.contains("frame") || !st.contains("cumulative_removed_volume_m3")) continue;
     const auto f = st["frame"].get<std::size_t>();
     if (f == before) cb = st["cumulative_removed_volume_m3"].get<double>();
@@ -108,10 +117,9 @@ std::optional<double> trueRemovedVolume(const io::Dataset& ds, std::size_t befor
 }
 
 std::optional<double> trueRemovedVolumeInView(const io::Dataset& ds, std::size_t before, std::size_t after) {
-  if (!ds.scene() || after != before + 1) return std::nullopt;
-  const auto j = nlohmann::json::parse(ds.scene()->json, nullptr, false);
-  if (j.is_discarded() || !j.contains("steps") || !j["steps"].is_array()) return std::nullopt;
-  for (const auto& st : j["steps"]) {
+  const auto steps = after == before + 1 ? sceneSteps(ds) : std::nullopt;
+  if (!steps) return std::nullopt;
+  for (const auto& st : *steps) {
     const auto frame = st.find("frame");
     if (frame == st.end() || !frame->is_number_integer() || frame->get<long long>() != static_cast<long long>(after)) continue;
     const auto it = st.find("removed_volume_in_view_m3");
