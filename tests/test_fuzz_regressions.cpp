@@ -2,6 +2,7 @@
 // smallest form of a crashing, leaking or undefined-behaviour input, and each must now be a clear IoError
 // naming the file (or, where the file is legal, load without undefined behaviour).
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -245,6 +246,33 @@ TEST_CASE("fuzz camera_json: a number beyond double's range is an IoError", "[fu
   REQUIRE_THROWS_WITH(io::readCameraJson(dir / "camera.json"),
                       Contains("camera.json: malformed JSON") && Contains("number overflow"));
   REQUIRE_THROWS_AS(io::parseSceneJson(R"({"plane":[1e400,0,0,1]})", "scene.json"), IoError);
+}
+
+TEST_CASE("fuzz scene_json: directions and planes near double's range normalise to unit length", "[fuzz-regression][dataset]") {
+  // A plain norm() squares the components: [1e308,0,0] overflowed to an infinite length, normalize() returned
+  // zeros, and the fuzzer's unit-length check aborted (fuzz_scene_json in CI, input "1e308"). Such a file is
+  // legal JSON with a well-defined direction, so it must load with a unit direction, not be rejected.
+  const auto s = io::parseSceneJson(
+      R"({"plane":[1e308,1e308,0,1],"obstacles":[{"type":"cylinder","point":[0,0,1],"direction":[0,1e308,1e308],)"
+      R"("radius":0.02,"length":0.5}]})",
+      "scene.json");
+  REQUIRE(s.plane);
+  CHECK(s.plane->normal().norm() == Approx(1.0).margin(1e-12));
+  CHECK(s.plane->normal().x() == Approx(std::sqrt(0.5)).margin(1e-12));
+  REQUIRE(s.cylinders.size() == 1);
+  CHECK(s.cylinders[0].direction.norm() == Approx(1.0).margin(1e-12));
+  CHECK(s.cylinders[0].direction.z() == Approx(std::sqrt(0.5)).margin(1e-12));
+  // Tiny components underflowed to a zero length and were rejected as "zero"; they are a direction too.
+  const auto t = io::parseSceneJson(R"({"plane":[0,0,1e-200,1e-201]})", "scene.json");
+  CHECK(t.plane->normal().z() == Approx(1.0).margin(1e-12));
+  CHECK(t.plane->d() == Approx(0.1).margin(1e-12));
+  // |d|/|n| beyond double's range has no finite form: an error naming the file, not an infinite offset.
+  REQUIRE_THROWS_WITH(io::parseSceneJson(R"({"plane":[1e-300,0,0,1e300]})", "scene.json"),
+                      Contains("scene.json: \"plane\"") && Contains("overflows"));
+  REQUIRE_THROWS_WITH(io::parseSceneJson(R"({"obstacles":[{"type":"cylinder","point":[0,0,1],"direction":[0,0,0],)"
+                                         R"("radius":0.02,"length":0.5}]})",
+                                         "scene.json"),
+                      Contains("obstacles[0]: \"direction\" is zero"));
 }
 
 TEST_CASE("segment JSON (--poses): a frame index that is not a frame number is an IoError", "[fuzz-regression][change]") {

@@ -20,9 +20,15 @@ void CameraIntrinsics::validate(const std::string& where) const {
 }
 
 Plane::Plane(const Eigen::Vector4d& c) {
-  const double n = c.head<3>().norm();
-  if (!(n > 0) || !c.allFinite()) throw ParameterError("Plane: coefficients must be finite with a non-zero normal");
+  // stableNorm: a plain norm() squares the components, so [1e308,0,0,0] overflowed to an infinite norm and
+  // became an all-zero "unit" normal (found by fuzz.scene_json), and [1e-200,...] underflowed to zero.
+  if (!c.allFinite()) throw ParameterError("Plane: coefficients must be finite");
+  const double n = c.head<3>().stableNorm();
+  if (!(n > 0)) throw ParameterError("Plane: the normal (a,b,c) is zero");
   coeffs = c / n;
+  if (!coeffs.allFinite()) {
+    throw ParameterError("Plane: d is too large for the normal's length (|d|/|n| overflows a double)");
+  }
 }
 
 Plane::Plane(const Eigen::Vector3d& normal, double d) : Plane(Eigen::Vector4d(normal.x(), normal.y(), normal.z(), d)) {}

@@ -186,8 +186,10 @@ SceneTruth parseSceneJson(const std::string& text, const std::string& where) {
       Cylinder c;
       c.point = vec3(o, "point", ow);
       c.direction = vec3(o, "direction", ow);
-      if (!(c.direction.norm() > 0)) throw IoError(ow + ": \"direction\" is zero");
-      c.direction.normalize();
+      // stableNorm, not norm(): squaring [1e308,0,0] overflows, and normalize() then returns zeros.
+      const double dn = c.direction.stableNorm();
+      if (!(dn > 0)) throw IoError(ow + ": \"direction\" is zero");
+      c.direction /= dn;
       c.radius = number(o, "radius", ow);
       c.length = number(o, "length", ow);
       if (c.radius <= 0 || c.length <= 0) throw IoError(ow + ": radius and length must be > 0");
