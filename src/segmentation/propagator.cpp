@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 
 #include <pcl/point_types.h>
@@ -182,6 +183,125 @@ double occludedFraction(const ScanView& view, const ScanView& ref, const Pose& T
   return seen ? static_cast<double>(front) / static_cast<double>(seen) : 0.0;
 }
 
+// Counts, over `pts` (a frame's samples in reference coordinates, moved by `shift`), those that land on
+// reference readings and those of them in front of the reference surface by more than max(margin, 6 sigma).
+// With `was_front` (each point's verdict at no shift), a point that was in front and now lands on no
+// reading still counts as in front: sliding the foreground off the reference explains nothing.
+struct FrontCount {
+  std::size_t seen = 0, front = 0;
+  double fraction() const { return seen ? static_cast<double>(front) / static_cast<double>(seen) : 0.0; }
+};
+FrontCount countFront(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector3d& shift, const ScanView& ref,
+                      double margin, const DepthNoiseModel& noise, const std::vector<std::uint8_t>* was_front,
+                      std::vector<std::uint8_t>* is_front = nullptr) {
+  const int W = ref.level_width, H = ref.level_height, s = ref.level_scale;
+  const double fx = ref.camera.fx / s, fy = ref.camera.fy / s, cx = ref.camera.cx / s, cy = ref.camera.cy / s;
+  const double k = noise.sigmaAt1m();
+  FrontCount c;
+  if (is_front) is_front->assign(pts.size(), 0);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d p = pts[i] + shift;
+    const Eigen::Vector3f* q = nullptr;
+    if (p.z() > 1e-3) {
+      const int u = static_cast<int>(std::lround(fx * p.x() / p.z() + cx)), v = static_cast<int>(std::lround(fy * p.y() / p.z() + cy));
+      if (u >= 0 && v >= 0 && u < W && v < H && ScanView::valid(ref.level_points[static_cast<std::size_t>(v) * W + u]))
+        q = &ref.level_points[static_cast<std::size_t>(v) * W + u];
+    }
+    if (!q) {
+      if (was_front && (*was_front)[i]) ++c.front, ++c.seen;
+      continue;
+    }
+    ++c.seen;
+    const double qz = q->z();
+    const double tol = std::max(margin, 6.0 * k * std::hypot(p.z() * p.z(), qz * qz));
+    const bool f = p.z() < qz - tol;
+    c.front += f;
+    if (is_front) (*is_front)[i] = f;
+  }
+  return c;
+}
+
+// On a planar wall the registration cannot see a slide within the wall's plane: an odometry jump, freeze or
+// slip along the wall goes straight into the pose (and into where the world model's obstacles are drawn),
+// while the plane stays right. What does see it is the foreground: demolition only ever takes surface away,
+// so a registered frame has (almost) no point in front of the reference surface, unless it is misplaced
+// along the wall and its tubes, edges and bricks land where the reference saw wall or holes. This searches
+// the in-plane shift that puts the fewest of this frame's samples in front of the reference (coarse to fine,
+// ties to the smallest shift) and returns it when it explains most of them.
+struct SlideResult {
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();  // in reference coordinates, within the wall's plane
+  double before = 0.0, after = 0.0;                 // fraction of the seen samples in front
+};
+std::optional<SlideResult> slideAlongWall(const ScanView& view, const ScanView& ref, const Pose& T, const Plane& ref_plane,
+                                          const PropagatorParams& p) {
+  if (!(p.max_slide_m > 0)) return std::nullopt;
+  const DepthNoiseModel& noise = p.registration.noise;
+  // A uniform subsample keeps a search to ~2 M projections (a few ms), run only on a trigger.
+  const std::size_t stride = std::max<std::size_t>(1, view.samples.size() / 3000);
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(view.samples.size() / stride + 1);
+  for (std::size_t i = 0; i < view.samples.size(); i += stride) pts.push_back(T * view.samples[i].cast<double>());
+  std::vector<std::uint8_t> front0;
+  const FrontCount c0 = countFront(pts, Eigen::Vector3d::Zero(), ref, p.slide_margin_m, noise, nullptr, &front0);
+  if (c0.seen == 0 || c0.fraction() <= p.slide_trigger_fraction || c0.front < p.slide_min_samples) return std::nullopt;
+  const Eigen::Vector3d n = ref_plane.normal();
+  Eigen::Vector3d e1 = Eigen::Vector3d::UnitX() - n * n.x();
+  if (e1.norm() < 0.1) e1 = Eigen::Vector3d::UnitY() - n * n.y();
+  e1.normalize();
+  const Eigen::Vector3d e2 = n.cross(e1);
+  // Coarse level: every shift on a 2 cm grid. Walls are periodic (bricks, courses, tubes at regular
+  // spacing), so a far shift can fit as well as the true one; a fault that slid the pose a little is far
+  // more likely than one that slid it by a brick's length, so the smallest shift within a quarter of the
+  // best one's gain is taken, and refined locally.
+  struct Cand { Eigen::Vector2d d; double frac; };
+  std::vector<Cand> coarse;
+  const double step0 = 0.02;
+  const int m0 = static_cast<int>(std::floor(p.max_slide_m / step0 + 1e-9));
+  double best_frac = c0.fraction();
+  for (int i = -m0; i <= m0; ++i)
+    for (int j = -m0; j <= m0; ++j) {
+      const Eigen::Vector2d d = step0 * Eigen::Vector2d(i, j);
+      const FrontCount c = countFront(pts, d.x() * e1 + d.y() * e2, ref, p.slide_margin_m, noise, &front0);
+      if (c.seen < c0.seen / 2) continue;  // slid mostly off the reference: no evidence either way
+      coarse.push_back({d, c.fraction()});
+      best_frac = std::min(best_frac, c.fraction());
+    }
+  const double good_enough = best_frac + 0.25 * (c0.fraction() - best_frac);
+  Eigen::Vector2d best(0, 0);
+  double best_norm = 1e9;
+  for (const Cand& c : coarse)
+    if (c.frac <= good_enough && c.d.norm() < best_norm - 1e-9) best = c.d, best_norm = c.d.norm();
+  best_frac = c0.fraction();
+  for (const Cand& c : coarse)
+    if (c.d == best) best_frac = c.frac;
+  struct Level { double step, half; };
+  for (const Level& L : {Level{0.005, 0.015}, Level{0.002, 0.004}}) {
+    const Eigen::Vector2d centre = best;
+    const int m = static_cast<int>(std::floor(L.half / L.step + 1e-9));
+    for (int i = -m; i <= m; ++i)
+      for (int j = -m; j <= m; ++j) {
+        const Eigen::Vector2d d = centre + L.step * Eigen::Vector2d(i, j);
+        const FrontCount c = countFront(pts, d.x() * e1 + d.y() * e2, ref, p.slide_margin_m, noise, &front0);
+        if (c.seen < c0.seen / 2) continue;
+        if (c.fraction() < best_frac - 1e-12 ||
+            (c.fraction() <= best_frac + 1e-12 && d.norm() < best.norm() - 1e-9)) {
+          best_frac = c.fraction();
+          best = d;
+        }
+      }
+  }
+  // A minimum on the search's rim is not bracketed: the slide is larger than allowed or the foreground is
+  // something else (a person, a shaken frame), and nothing is moved.
+  const double rim = (m0 - 1) * step0 + 1e-9;
+  if (best.cwiseAbs().maxCoeff() > rim) return std::nullopt;
+  if (best.norm() < p.slide_min_m || best_frac > p.slide_explained * c0.fraction()) return std::nullopt;
+  SlideResult r;
+  r.shift = best.x() * e1 + best.y() * e2;
+  r.before = c0.fraction();
+  r.after = best_frac;
+  return r;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> wallSurface(const ScanView& view, const Plane& plane, const ClassifyParams& cp,
@@ -307,6 +427,21 @@ FrameResult Propagator::processView(ScanView& view) {
             degraded = "the odometry disagrees with the registration by " + std::to_string(dt * 1000) + " mm, " +
                        std::to_string(dr * 180 / M_PI) + " deg (" + std::to_string(r.odometry_sigmas) +
                        " sigma): an odometry fault, or the camera moved on its mount";
+        }
+        // Only on an otherwise sound frame: a frame the odometry check already flags (a shaken camera, a
+        // heading jump) is distorted or about to be corrected, and its foreground fits periodic structure
+        // at false shifts; the next frame, chained from it, shows any slide that is left.
+        if (const auto slide = degraded.empty() ? slideAlongWall(view, ref, T, s.ref_plane, p) : std::nullopt) {
+          Pose shift = Pose::Identity();
+          shift.translation() = slide->shift;
+          T = shift * T;
+          char buf[200];
+          std::snprintf(buf, sizeof buf,
+                        "the pose slid %.0f mm along the wall, which a plane cannot show: re-localised on the "
+                        "foreground (%.1f %% -> %.1f %% of the view in front of the wall); an odometry fault",
+                        slide->shift.norm() * 1000, 100 * slide->before, 100 * slide->after);
+          r.slide_m = slide->shift.norm();
+          if (degraded.empty()) degraded = buf;
         }
         r.blind_fraction = std::max(0.0, blindFraction(view, p.blind_window_px) - s.ref_blind);
         if (degraded.empty() && r.blind_fraction > p.max_blind_fraction)

@@ -21,7 +21,7 @@ struct Outcome {
   double offset_m = 0.0;
   double pose_err_m = 0.0;    ///< estimated camera pose (to frame 0) against the truth
   double dropped = 0.0, occluded = 0.0;  ///< what the fault layer did (fractions of the image)
-  double odometry_sigmas = 0.0, blind = 0.0, in_front = 0.0;  ///< what the propagator measured
+  double odometry_sigmas = 0.0, blind = 0.0, in_front = 0.0, slide_m = 0.0;  ///< what the propagator measured
   bool flagged() const { return status == FrameStatus::Lost || status == FrameStatus::Degraded; }
   bool planeGood(double max_deg = 1.0, double max_m = 0.01) const {
     return angle_deg <= max_deg && offset_m <= max_m;  // NaN compares false: an unscored plane is not good
@@ -49,6 +49,7 @@ inline std::vector<Outcome> runFaults(const io::Dataset& ds, const std::vector<s
     o.odometry_sigmas = r.odometry_sigmas;
     o.blind = r.blind_fraction;
     o.in_front = r.occluded_fraction;
+    o.slide_m = r.slide_m;
     const Plane truth = world.transformed(f.truth.inverse());
     const ScanView v = prepareScan(f.depth, ds.camera());
     const auto centre = eval::wallCentre(v, f.labels, truth);

@@ -62,6 +62,9 @@ void requireRecovered(const std::vector<test::Outcome>& out, std::size_t last) {
     INFO(describe(o));
     REQUIRE_FALSE(o.flagged());
     REQUIRE(o.planeGood());
+    // The pose too: a plane that is right while the pose slid along the wall draws every obstacle of the
+    // world model in the wrong place. 1 cm, as for the plane (clean frames: at most 2.4 mm on mockup30).
+    REQUIRE(o.pose_err_m <= 0.01);
   }
 }
 // All three promises, for a fault over [first, last].
@@ -177,34 +180,50 @@ TEST_CASE("odometry jumps of 10 cm toward the wall and of 5 deg are reported, an
   SECTION("5 deg of heading") { requireHandled({Fault::odometryJump(10, yawStep(5, 9))}, 10, 10); }
 }
 
-TEST_CASE("odometry faults along the wall never give a wrong plane", "[reliability][faults]") {
+TEST_CASE("odometry faults along the wall are reported, re-localised on the foreground, and cost one frame",
+          "[reliability][faults]") {
   // Along a planar wall the registration sees a slide only through the tubes, holes and edges within its
-  // association gate: a 10 cm jump, a freeze or a slip along the wall is not corrected, the pose inherits it
-  // (docs/reliability.md), but the plane is invariant to that slide and stays right.
-  SECTION("a 10 cm jump along the wall") {
-    requireNoWrongPlane(test::runFaults(dataset(), {Fault::odometryJump(10, shift(0.10, 0, 0))}, 20));
-  }
+  // association gate; the propagator's in-plane search (docs/segmentation.md, "Status and failures") puts
+  // the foreground back on the reference's and flags the frame.
+  SECTION("a 10 cm jump along the wall") { requireHandled({Fault::odometryJump(10, shift(0.10, 0, 0))}, 10, 10); }
   SECTION("a 10 cm jump up (along the wall too)") {
-    requireNoWrongPlane(test::runFaults(dataset(), {Fault::odometryJump(10, shift(0, -0.10, 0))}, 20));
+    requireHandled({Fault::odometryJump(10, shift(0, -0.10, 0))}, 10, 10);
   }
   SECTION("frozen odometry for 4 frames while the base moves") {
-    requireNoWrongPlane(test::runFaults(dataset(), {Fault::frozenOdometry(10, 13)}, 23));
+    requireHandled({Fault::frozenOdometry(10, 13)}, 10, 13);
   }
   SECTION("wheel slip: twice the motion and 1 deg of heading per move, 3 moves") {
-    const auto out = test::runFaults(dataset(), {Fault::wheelSlip(10, 12, 2.0, 1.0)}, 22);
-    requireNoWrongPlane(out);
-    REQUIRE(detected(out, 10));  // the heading part is seen
-    requireRecovered(out, 12);
+    requireHandled({Fault::wheelSlip(10, 12, 2.0, 1.0)}, 10, 12);
   }
 }
 
-TEST_CASE("odometry faults along the wall are reported", "[reliability][faults][!shouldfail]") {
-  // Known gap (docs/reliability.md): the slide along the wall is not observed, so these are not detected.
-  // Kept as an expected failure so that a fix shows up.
-  const auto jump = test::runFaults(dataset(), {Fault::odometryJump(10, shift(0.10, 0, 0))}, 12);
-  const auto frozen = test::runFaults(dataset(), {Fault::frozenOdometry(10, 13)}, 12);
-  CHECK(detected(jump, 10));
-  CHECK(detected(frozen, 10));
+TEST_CASE("a slid pose is corrected to within a centimetre in the frame that shows it", "[reliability][faults]") {
+  // The re-localisation itself, not only the flag: each faulty frame that reports a slide ends within 1 cm
+  // of the true pose (the search's finest step is 2 mm; the rest is the registration's own error).
+  for (const auto& faults : {std::vector<Fault>{Fault::odometryJump(10, shift(0.10, 0, 0))},
+                             std::vector<Fault>{Fault::frozenOdometry(10, 13)}}) {
+    const auto out = test::runFaults(dataset(), faults, 16);
+    std::size_t slid = 0;
+    for (const auto& o : out) {
+      INFO(describe(o));
+      if (o.slide_m > 0) {
+        ++slid;
+        CHECK(o.status == FrameStatus::Degraded);
+        CHECK(o.pose_err_m <= 0.01);
+      }
+    }
+    CHECK(slid >= 1);
+  }
+}
+
+TEST_CASE("a person in front of the wall is not mistaken for a slide", "[reliability][faults]") {
+  // The person is foreground no shift explains; sliding it onto pixels the reference never saw must not
+  // count as explaining it (it did before that rule: a 29 cm false slide).
+  const auto out = test::runFaults(dataset(), {Fault::person(10, 13)}, 16);
+  for (const auto& o : out) {
+    INFO(describe(o));
+    CHECK(o.slide_m == 0.0);
+  }
 }
 
 TEST_CASE("a camera shaken after a relocation, with blur within the frame, is reported and recovers",
@@ -225,9 +244,9 @@ TEST_CASE("explore faults", "[.explore]") {
   auto print = [](const std::string& title, const std::vector<test::Outcome>& out) {
     std::printf("== %s\n", title.c_str());
     for (const auto& o : out)
-      std::printf("%2zu %-8s %s %6.3f deg %6.2f mm pose %6.1f mm | drop %.2f occl %.2f | sigma %5.2f blind %.3f front %.3f\n",
+      std::printf("%2zu %-8s %s %6.3f deg %6.2f mm pose %6.1f mm | drop %.2f occl %.2f | sigma %5.2f blind %.3f front %.3f slide %5.1f mm\n",
                   o.k, toString(o.status), o.faulted ? "F" : " ", o.angle_deg, o.offset_m * 1000, o.pose_err_m * 1000,
-                  o.dropped, o.occluded, o.odometry_sigmas, o.blind, o.in_front);
+                  o.dropped, o.occluded, o.odometry_sigmas, o.blind, o.in_front, o.slide_m * 1000);
   };
   const std::size_t n = 20;
   print("none", test::runFaults(ds, {}, 30));

@@ -56,6 +56,18 @@ struct PropagatorParams {
   /// Demolition only ever takes surface away. 1 disables the check.
   double max_occluded_fraction = 0.02;
   double occluder_margin_m = 0.05;
+  /// A slide of the pose within the wall's plane (an odometry jump, freeze or slip along the wall) leaves the
+  /// plane right and the registration blind to it; it shows as this frame's foreground (tubes, edges, bricks)
+  /// landing in front of the reference surface. When more than `slide_trigger_fraction` of the samples (and
+  /// at least `slide_min_samples`) are in front by `slide_margin_m`, the in-plane shift of at most
+  /// `max_slide_m` that removes the most of them is searched; if it explains all but `slide_explained` of
+  /// them and is at least `slide_min_m`, the pose is moved by it and the frame is Degraded. 0 disables.
+  double max_slide_m = 0.2;
+  double slide_trigger_fraction = 0.002;
+  std::size_t slide_min_samples = 6;
+  double slide_margin_m = 0.02;
+  double slide_explained = 0.3;
+  double slide_min_m = 0.005;
   /// The odometry is trusted for the motion since the last registered frame, not for the whole way from the
   /// reference: the guess is the last estimate times the odometry increment since then, so an odometry fault
   /// (a jump, a freeze) costs one frame instead of every later one.
@@ -104,6 +116,7 @@ struct FrameResult {
   double odometry_sigmas = 0.0;
   double blind_fraction = 0.0;     ///< of the image, blind beyond the reference frame (see max_blind_fraction)
   double occluded_fraction = 0.0;  ///< of the registered samples, in front of the reference surface
+  double slide_m = 0.0;            ///< the in-plane re-localisation applied (see max_slide_m); 0 if none
   double time_ms = 0.0;
   std::map<std::string, double> stages_ms;
 };
