@@ -153,6 +153,7 @@ VariantScore runVariant(const io::Dataset& ds, const std::string& variant, const
   PropagatorParams params = variantParams(variant);
   params.setSeed(o.seed);
   params.threads = o.threads;
+  if (!o.slide_search) params.max_slide_m = 0;
   Propagator prop(params);
   return runPipeline(
       ds, variant,

@@ -80,6 +80,13 @@ Propagator::Propagator(PropagatorParams params) : s_(std::make_unique<State>()) 
   s_->p = std::move(params);
   if (s_->p.threads < 1) throw ParameterError("PropagatorParams: threads must be >= 1");
   if (s_->p.blind_window_px < 8) throw ParameterError("PropagatorParams: blind_window_px must be >= 8");
+  if (!(s_->p.max_slide_m >= 0) || !std::isfinite(s_->p.max_slide_m))
+    throw ParameterError("PropagatorParams: max_slide_m must be finite and >= 0 (0 disables the slide search)");
+  if (s_->p.max_slide_m > 0 && (!(s_->p.slide_margin_m > 0) || !(s_->p.slide_explained > 0 && s_->p.slide_explained <= 1) ||
+                                !(s_->p.slide_trigger_fraction >= 0) || !(s_->p.slide_min_m >= 0) ||
+                                s_->p.max_slide_m < 0.04))
+    throw ParameterError("PropagatorParams: the slide search needs max_slide_m >= 0.04 (two steps of its 2 cm grid), "
+                         "slide_margin_m > 0, slide_explained in (0, 1], slide_trigger_fraction and slide_min_m >= 0");
   // Normals are computed only on the frames that become registration targets (ensureNormals below).
   s_->p.scan.compute_normals = false;
   s_->p.scan.threads = s_->p.classify.threads = s_->p.threads;
@@ -431,7 +438,10 @@ FrameResult Propagator::processView(ScanView& view) {
         // Only on an otherwise sound frame: a frame the odometry check already flags (a shaken camera, a
         // heading jump) is distorted or about to be corrected, and its foreground fits periodic structure
         // at false shifts; the next frame, chained from it, shows any slide that is left.
-        if (const auto slide = degraded.empty() ? slideAlongWall(view, ref, T, s.ref_plane, p) : std::nullopt) {
+        const auto ts = Clock::now();
+        const auto slide = degraded.empty() ? slideAlongWall(view, ref, T, s.ref_plane, p) : std::nullopt;
+        r.stages_ms["slide"] = msSince(ts);
+        if (slide) {
           Pose shift = Pose::Identity();
           shift.translation() = slide->shift;
           T = shift * T;

@@ -47,6 +47,7 @@ std::string frameToJson(const FrameResult& r, int indent) {
   j["odometry_sigmas"] = r.odometry_sigmas;
   j["blind_fraction"] = r.blind_fraction;
   j["occluded_fraction"] = r.occluded_fraction;
+  j["slide_m"] = r.slide_m;
   j["matched_obstacles"] = r.matched_obstacles;
   j["reference"] = r.reference_index;
   j["labels"] = {{"wall", r.counts.wall}, {"obstacle", r.counts.obstacle}, {"other", r.counts.other}};

@@ -29,8 +29,11 @@ struct Outcome {
 };
 
 inline std::vector<Outcome> runFaults(const io::Dataset& ds, const std::vector<sim::Fault>& faults,
-                                      std::size_t frames, const std::string& variant = "odom-refined") {
-  Propagator prop(variantParams(variant));
+                                      std::size_t frames, const std::string& variant = "odom-refined",
+                                      double max_slide_m = -1) {
+  PropagatorParams params = variantParams(variant);
+  if (max_slide_m >= 0) params.max_slide_m = max_slide_m;  // < 0: the default
+  Propagator prop(params);
   sim::FaultInjector inj(ds.camera(), faults);
   const Plane world = *ds.scene()->plane;
   std::vector<Outcome> out;

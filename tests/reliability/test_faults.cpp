@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "demoseg/core/error.hpp"
 #include "reliability_support.hpp"
 
 using namespace demoseg;
@@ -260,4 +261,23 @@ TEST_CASE("explore faults", "[.explore]") {
   print("slip", test::runFaults(ds, {Fault::wheelSlip(10, 12, 2.0, 1.0)}, n));
   print("shake", test::runFaults(ds, {Fault::cameraShake(10, 12, 1.5, 0.3)}, n));
   print("person", test::runFaults(ds, {Fault::person(10, 13)}, n));
+}
+
+TEST_CASE("the slide search's parameters are checked", "[reliability][faults]") {
+  PropagatorParams p = variantParams("odom-refined");
+  p.max_slide_m = -0.1;
+  REQUIRE_THROWS_WITH(Propagator(p), Catch::Contains("max_slide_m must be finite and >= 0"));
+  p.max_slide_m = 0.02;  // less than two steps of the coarse grid: no bracketed minimum is possible
+  REQUIRE_THROWS_WITH(Propagator(p), Catch::Contains("max_slide_m >= 0.04"));
+  p.max_slide_m = 0.2;
+  p.slide_explained = 0;
+  REQUIRE_THROWS_AS(Propagator(p), ParameterError);
+  p.slide_explained = 0.3;
+  p.max_slide_m = 0;  // disabled: the other fields do not matter
+  p.slide_margin_m = -1;
+  REQUIRE_NOTHROW(Propagator(p));
+  // Disabled, the along-wall jump goes back to being unseen: the search is what detects it.
+  const auto out = test::runFaults(dataset(), {Fault::odometryJump(10, shift(0.10, 0, 0))}, 12, "odom-refined", 0.0);
+  CHECK_FALSE(detected(out, 10));
+  CHECK(out[11].pose_err_m > 0.05);
 }

@@ -54,6 +54,7 @@ struct BenchOptions {
   std::uint64_t seed = 42;
   bool ransac_truth = true;
   int threads = 1;  ///< PropagatorParams::threads
+  bool slide_search = true;  ///< false: PropagatorParams::max_slide_m = 0 (the ablation)
   std::vector<std::size_t> keep_frames;  ///< keep these frames' full results (labels, primitives)
   std::function<void(std::size_t done, std::size_t total)> progress;
 };

@@ -33,6 +33,7 @@ struct BenchCmd {
   std::size_t frames = 0;
   std::uint64_t seed = 42;
   bool no_ransac = false;
+  bool no_slide = false;
   bool compare_pcl = false;
   int threads = 1;
 };
@@ -47,6 +48,7 @@ int runBench(const BenchCmd& o) {
     opt.max_frames = o.frames;
     opt.seed = o.seed;
     opt.ransac_truth = !o.no_ransac;
+    opt.slide_search = !o.no_slide;
     opt.threads = threads;
     opt.progress = [&bar](std::size_t d, std::size_t) { bar.update(d); };
     if (!o.report.empty()) opt.keep_frames = {0, n / 2, n - 1};
@@ -122,6 +124,8 @@ void addBench(CLI::App& app, Runner& run) {
   cmd->add_option("--frames", o->frames, "only the first N frames")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", o->seed, "seed of every randomized stage");
   cmd->add_flag("--no-ransac-truth", o->no_ransac, "skip the paper's RANSAC ground truth");
+  cmd->add_flag("--no-slide-search", o->no_slide,
+                "ablation: without the propagator's in-plane re-localisation (PropagatorParams::max_slide_m = 0)");
   cmd->add_flag("--compare-pcl", o->compare_pcl,
                 "also run the same frames through the PCL-defaults and the tuned PCL reference pipelines, and print "
                 "the speed ratios (variants default to odom-refined)");
