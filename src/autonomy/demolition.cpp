@@ -208,6 +208,7 @@ void DemolitionParams::validate() const {
   if (planner_seed == 0 || planner_iterations == 0) fail("planner_seed and planner_iterations must be > 0");
   if (max_pushes < 0) fail("max_pushes must be >= 0");
   if (max_dead_reckoned < 0 || max_resurveys < 0) fail("max_dead_reckoned and max_resurveys must be >= 0");
+  if (max_degraded_retakes < 0 || max_degraded_retakes > 100) fail("max_degraded_retakes must be in [0, 100]");
 }
 
 struct DemolitionLoop::Impl {
@@ -398,8 +399,26 @@ struct DemolitionLoop::Impl {
       f.dead_reckoned = true;
     }
     f.stamp = stamps++;
-    map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
+    // A degraded frame's pose or view is suspect (a slide it re-localised, an occluder, blur): the wall map,
+    // which every contact check reads, keeps what it had; the retake observes instead.
+    if (f.result.status != FrameStatus::Degraded)
+      map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
     return true;
+  }
+  // A degraded snapshot is retaken from where the robot stands (the camera settles, a person walks on; an
+  // odometry fault the propagator re-localised is gone from the next frame, which chains from the corrected
+  // pose). Returns the number of retakes; false from perceive() is passed on through `ok`.
+  int retakeDegraded(Frame& f, bool moved, std::string* why, bool* ok) {
+    int n = 0;
+    *ok = true;
+    while (n < p.max_degraded_retakes && f.result.status == FrameStatus::Degraded) {
+      ++n;
+      if (!perceive(f, moved, why)) {
+        *ok = false;
+        break;
+      }
+    }
+    return n;
   }
   Pose baseEstimate(const Frame& f) const { return f.T_model_cam * T_cam_base; }
 
@@ -1016,6 +1035,13 @@ struct DemolitionLoop::Impl {
       const Eigen::Vector3d inc = increment(baseEstimate(last), T_cam_base);
       robot.moveBase(inc.x(), inc.y(), inc.z());
       perceive(last, true, why);
+      // The re-survey's last frame becomes the reference for every later one: never a degraded one.
+      bool ok = true;
+      retakeDegraded(last, true, why, &ok);
+    }
+    if (last.result.status == FrameStatus::Degraded) {
+      *why = "re-survey " + std::to_string(resurveys) + " stayed degraded: " + last.result.message;
+      return false;
     }
     if (last.dead_reckoned) {
       *why = "re-survey " + std::to_string(resurveys) + " did not register either: " + *why;
@@ -1043,6 +1069,16 @@ struct DemolitionLoop::Impl {
       if (it > 0 && log.reached_error_m < p.relocate_tol_m && log.reached_error_deg < p.relocate_tol_deg) break;
       robot.moveBase(inc.x(), inc.y(), inc.z());
       if (!perceive(last, true, why)) return false;
+      // Each step's pose steers the next move, so a degraded one is looked at again before it is used.
+      bool ok = true;
+      log.retakes += retakeDegraded(last, true, why, &ok);
+      if (!ok) return false;
+    }
+    // Still degraded after the retakes: its pose is the best estimate, but not one to push from; it counts
+    // like a relocation without registration.
+    if (last.result.status == FrameStatus::Degraded) {
+      *why = "degraded after " + std::to_string(p.max_degraded_retakes) + " retakes: " + last.result.message;
+      last.dead_reckoned = true;
     }
     // A relocation that ends without registration leans on odometry; a few in a row are bounded drift, more
     // are not.
@@ -1153,7 +1189,11 @@ struct DemolitionLoop::Impl {
           // Verify: snapshot, propagate, diff against the snapshot the contact was chosen on.
           Frame before = last;
           std::string lost;
-          if (!perceive(last, false, &lost)) {
+          bool ok = perceive(last, false, &lost);
+          // A degraded verification snapshot (someone stepped in, the camera shook from the push) would put
+          // its occluder or blur into the diff: look again from the same pose.
+          if (ok) s.retakes = retakeDegraded(last, false, &lost, &ok);
+          if (!ok) {
             rep.status = "lost";
             rep.message = "tracking lost after push " + std::to_string(step) + ": " + lost;
             rep.steps.push_back(s);

@@ -117,6 +117,7 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"reached_error_m", t.reached_error_m},
                         {"reached_error_deg", t.reached_error_deg},
                         {"dead_reckoned", t.dead_reckoned},
+                        {"retakes", t.retakes},
                         {"true_error_m", t.true_error_m ? nlohmann::json(*t.true_error_m) : nlohmann::json()},
                         {"true_error_deg", t.true_error_deg ? nlohmann::json(*t.true_error_deg) : nlohmann::json()}});
   }
@@ -137,6 +138,7 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"perception_ms", st.perception_ms},
                         {"frame_status", st.frame_status},
                         {"dead_reckoned", st.dead_reckoned},
+                        {"retakes", st.retakes},
                         {"collision", st.collision},
                         {"measured_area_m2", st.measured_area_m2},
                         {"progress", st.progress}};

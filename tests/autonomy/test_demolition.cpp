@@ -122,3 +122,82 @@ TEST_CASE("bad situations end with a clear status, never a collision or a hang",
     CHECK_THROWS_AS(autonomy::DemolitionLoop(robot, dp), ParameterError);
   }
 }
+
+namespace {
+// The simulated robot with faults in what it reports: from the `jump_after`-th base move on, its odometry
+// is off by `jump` (world frame, along the wall: the fault the propagator's slide search re-localises), and
+// the first snapshot after the `person_after`-th move has a person-sized blob 0.6 m in front of the camera.
+class FaultyRobot : public autonomy::RobotInterface {
+ public:
+  FaultyRobot(autonomy::SimRobot& r, int jump_after, Eigen::Vector3d jump, int person_after)
+      : r_(r), jump_after_(jump_after), jump_(std::move(jump)), person_after_(person_after) {}
+  const robot::YoubotModel& model() const override { return r_.model(); }
+  autonomy::Snapshot snapshot() override {
+    autonomy::Snapshot s = r_.snapshot();
+    if (moves_ >= jump_after_) {
+      Pose J = Pose::Identity();
+      J.translation() = jump_;
+      s.odometry_camera = J * s.odometry_camera;
+    }
+    if (moves_ == person_after_ && !person_shown_) {
+      person_shown_ = true;
+      ++occluded_;
+      // At 80 % of the depth it covers: 15 cm or more in front of the wall, beyond the sensor's near range.
+      for (int v = s.depth.height / 5; v < s.depth.height; ++v)
+        for (int u = s.depth.width / 3; u < s.depth.width / 3 + s.depth.width / 6; ++u)
+          s.depth.at(u, v) = static_cast<std::uint16_t>(0.8 * s.depth.at(u, v));
+    }
+    return s;
+  }
+  Pose odometryBase() const override { return r_.odometryBase(); }
+  void moveBase(double dx, double dz, double dyaw) override {
+    ++moves_;
+    r_.moveBase(dx, dz, dyaw);
+  }
+  autonomy::ArmExecution executeArm(const std::vector<robot::JointVector>& path,
+                                    const std::vector<robot::JointVector>& approach) override {
+    return r_.executeArm(path, approach);
+  }
+  int occluded_ = 0;
+
+ private:
+  autonomy::SimRobot& r_;
+  int jump_after_;
+  Eigen::Vector3d jump_;
+  int person_after_;
+  int moves_ = 0;
+  bool person_shown_ = false;
+};
+}  // namespace
+
+TEST_CASE("degraded snapshots are retaken before a push: an odometry jump along the wall and a person in view",
+          "[autonomy][loop][faults]") {
+  autonomy::SimRobotParams sp;
+  sp.seed = 1;
+  autonomy::SimRobot sim(sp);
+  // After the approach (about 5 moves) and the first relocation: an 8 cm jump along the wall, then a person.
+  FaultyRobot robot(sim, 8, Eigen::Vector3d(0.08, 0, 0), 12);
+  autonomy::DemolitionParams dp;
+  dp.seed = 1;
+  autonomy::DemolitionLoop loop(robot, dp, &sim);
+  loop.onStep({}, false);
+  const autonomy::DemolitionReport rep = loop.run();
+  const autonomy::DemolitionSummary s = autonomy::summarize(rep, &sim);
+  INFO(rep.status << ": " << rep.message);
+  REQUIRE((rep.status == "done" || rep.status == "lost"));
+  CHECK(robot.occluded_ == 1);
+  int retakes = 0;
+  for (const auto& t : rep.subtasks) retakes += t.retakes;
+  for (const auto& st : rep.steps) retakes += st.retakes;
+  CHECK(retakes >= 1);
+  // What the retakes protect: every relocation ends where it was planned (ground truth), no collision, and
+  // no push is verified on a degraded snapshot.
+  CHECK(s.collisions == 0);
+  CHECK(s.relocate_true_error_max_m <= 0.01);
+  CHECK(s.relocate_true_error_max_deg <= 1.0);
+  for (const auto& st : rep.steps) {
+    INFO("step " << st.step);
+    CHECK(st.frame_status != "degraded");  // empty for a step that did not push
+  }
+  CHECK(s.progress_error_max_pp <= 4.0);
+}

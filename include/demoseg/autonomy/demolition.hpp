@@ -138,6 +138,11 @@ struct DemolitionParams {
   /// Then the robot drives back to the survey pose and, if registration holds there, makes that view the new
   /// reference (at most this many times); otherwise the loop stops with "lost".
   int max_resurveys = 3;
+  /// A snapshot the propagator reports Degraded (an odometry fault it re-localised, a shaken camera, someone
+  /// between the robot and the wall) is not one to start a push from, nor to measure a push with: the robot
+  /// stands still and looks again, up to this many times; a relocation still degraded then counts as not
+  /// registered (toward max_dead_reckoned), a push's verification is logged with its status.
+  int max_degraded_retakes = 3;
   std::uint64_t seed = 1;                ///< RANSAC seeds
   void validate() const;                 ///< throws ParameterError
 };
@@ -163,6 +168,7 @@ struct StepLog {
   double perception_ms = 0;   ///< propagation + diff + contact checks
   std::string frame_status;   ///< the propagator's status of the snapshot after the push
   bool dead_reckoned = false; ///< its pose came from odometry (registration lost), not from registration
+  int retakes = 0;            ///< snapshots taken again because the propagator reported them Degraded
   bool collision = false;
   std::string collision_what;
   double measured_area_m2 = 0;
@@ -180,6 +186,7 @@ struct SubtaskLog {
   Eigen::Vector3d base_target = Eigen::Vector3d::Zero();  ///< (along, standoff, yaw) in the wall frame
   double reached_error_m = 0, reached_error_deg = 0;      ///< measured by registration after relocating
   bool dead_reckoned = false;                             ///< registration was lost: the pose is odometry's
+  int retakes = 0;                                        ///< degraded snapshots taken again (all attempts)
   std::optional<double> true_error_m, true_error_deg;     ///< ground truth
 };
 
