@@ -30,6 +30,8 @@ if(DEMOSEG_BUILD_FUZZERS)
     configure_file(cmake/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/demoseg/version.hpp" @ONLY)
     enable_testing()
     add_subdirectory(tests/fuzz)
+    find_package(Eigen3 REQUIRED NO_MODULE)
+    add_subdirectory(tests/tsan)
     return()
   endif()
   message(WARNING "demoseg: DEMOSEG_BUILD_FUZZERS needs clang (CC=clang CXX=clang++); ignored for "

@@ -12,6 +12,7 @@ packages=(
   libompl-dev libode-dev    # demoseg::planning (OMPL 1.5; its CMake config links ODE by name)
   libfreenect-dev           # the optional Kinect adapter (DEMOSEG_WITH_KINECT); brings fakenect for its tests
   clang                     # the libFuzzer targets of the readers (scripts/fuzz.sh, docs/fuzzing.md)
+  libomp-dev                # LLVM's OpenMP runtime and its TSan tool Archer: the ThreadSanitizer tests (tests/tsan)
   # --- ROS 1 (issue 10, docs/ros.md): demoseg::ros, demoseg_node, `demoseg export-rosbag` and their tests.
   # Debian 12's Noetic-era packages (roscpp 1.15), found through pkg-config (cmake/DemosegRos.cmake);
   # python3-rosmaster is the loopback master the node tests start. About 30 s to install here.

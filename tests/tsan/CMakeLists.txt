@@ -1,0 +1,42 @@
+# ThreadSanitizer targets for the code that runs threads (docs/reliability.md, "Sanitizers"). Reached from
+# the top-level CMakeLists.txt only in the clang sanitizer tree (DEMOSEG_BUILD_FUZZERS=ON, scripts/fuzz.sh):
+# the OpenMP stages' sources are compiled once more with -fsanitize=thread and LLVM's libomp, whose OMPT tool
+# Archer (libarcher.so, Debian's libomp-14-dev) tells TSan about OpenMP's barriers and reductions; GCC's libgomp
+# is not instrumented and would report its own barriers. PCL is used for its headers only.
+find_package(OpenMP COMPONENTS CXX)
+find_library(DEMOSEG_ARCHER NAMES archer libarcher.so PATHS /usr/lib/llvm-14/lib /usr/lib/llvm-15/lib)
+if(NOT OpenMP_CXX_FOUND OR NOT DEMOSEG_ARCHER)
+  # Not a silent skip: the gate runs the tsan label, and this test fails it with the reason.
+  message(WARNING "demoseg: no OpenMP for clang or no libarcher.so (apt-get install libomp-dev): TSan targets not built")
+  add_test(NAME tsan.unavailable COMMAND ${CMAKE_COMMAND} -E echo "no OpenMP for clang or no libarcher.so: apt-get install libomp-dev")
+  set_tests_properties(tsan.unavailable PROPERTIES LABELS tsan WILL_FAIL ON)
+  return()
+endif()
+find_path(DEMOSEG_PCL_INCLUDE pcl/point_types.h PATH_SUFFIXES pcl-1.13 pcl-1.12 pcl-1.14)
+
+set(DEMOSEG_TSAN_FLAGS -fsanitize=thread -fno-omit-frame-pointer -g -O1)
+add_library(demoseg_tsan_stages STATIC
+  ${PROJECT_SOURCE_DIR}/src/core/types.cpp
+  ${PROJECT_SOURCE_DIR}/src/registration/preprocess.cpp
+  ${PROJECT_SOURCE_DIR}/src/segmentation/classify.cpp
+  ${PROJECT_SOURCE_DIR}/src/segmentation/wall_plane.cpp
+)
+target_include_directories(demoseg_tsan_stages PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/include)
+target_include_directories(demoseg_tsan_stages SYSTEM PUBLIC ${DEMOSEG_PCL_INCLUDE})
+target_compile_options(demoseg_tsan_stages PUBLIC ${DEMOSEG_TSAN_FLAGS})
+target_link_libraries(demoseg_tsan_stages PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+
+set(tsan_env "OMP_TOOL_LIBRARIES=${DEMOSEG_ARCHER}"
+             "TSAN_OPTIONS=ignore_noninstrumented_modules=1 halt_on_error=1 exitcode=66 history_size=7")
+foreach(t stages selftest)
+  add_executable(tsan_${t} tsan_${t}.cpp)
+  target_compile_options(tsan_${t} PRIVATE ${DEMOSEG_TSAN_FLAGS})
+  target_link_options(tsan_${t} PRIVATE -fsanitize=thread)
+  target_link_libraries(tsan_${t} PRIVATE OpenMP::OpenMP_CXX)
+  add_test(NAME tsan.${t} COMMAND tsan_${t})
+  set_tests_properties(tsan.${t} PROPERTIES LABELS tsan TIMEOUT 300 ENVIRONMENT "${tsan_env}")
+endforeach()
+target_link_libraries(tsan_stages PRIVATE demoseg_tsan_stages)
+demoseg_set_warnings(tsan_stages)
+# The self-test must be caught: TSan's report (exit 66) is its pass.
+set_tests_properties(tsan.selftest PROPERTIES PASS_REGULAR_EXPRESSION "ThreadSanitizer: data race")
