@@ -17,6 +17,7 @@
 #include <deque>
 #include <mutex>
 #include <sstream>
+#include <system_error>
 #include <thread>
 #include <type_traits>
 
@@ -61,6 +62,7 @@ std::uint32_t tickDistance(std::uint32_t a, std::uint32_t b) {  // wrap-around s
 
 struct Grabber::State {
   mutable std::mutex m;
+  std::mutex stop_m;  // held through a whole stop(): a second caller returns only once the device is closed
   std::condition_variable cv;
   GrabberParams p;
   Clock::time_point start = Clock::now();
@@ -270,23 +272,30 @@ Grabber::Grabber(const GrabberParams& params) : params_(params) {
   // The event loop. process_events_timeout returns at least every 100 ms on a device, so stop() can join it;
   // a negative return (USB error, unplugged device; fakenect at the end of its recording) ends the stream,
   // which read() then reports as a stall.
-  loop_ = std::thread([s = state_, ctx] {
-    for (;;) {
-      timeval tv{0, 100000};
-      {
-        std::lock_guard<std::mutex> lock(s->m);
-        if (s->stopping) break;
+  try {
+    loop_ = std::thread([s = state_, ctx] {
+      for (;;) {
+        timeval tv{0, 100000};
+        {
+          std::lock_guard<std::mutex> lock(s->m);
+          if (s->stopping) break;
+        }
+        const int rc = freenect_process_events_timeout(ctx, &tv);
+        if (rc == -10) continue;  // LIBUSB_ERROR_INTERRUPTED: a signal (Ctrl-C) arrived, the device is fine
+        if (rc < 0) {
+          std::lock_guard<std::mutex> lock(s->m);
+          s->loop_ended = rc;
+          s->cv.notify_all();
+          break;
+        }
       }
-      const int rc = freenect_process_events_timeout(ctx, &tv);
-      if (rc == -10) continue;  // LIBUSB_ERROR_INTERRUPTED: a signal (Ctrl-C) arrived, the device is fine
-      if (rc < 0) {
-        std::lock_guard<std::mutex> lock(s->m);
-        s->loop_ended = rc;
-        s->cv.notify_all();
-        break;
-      }
-    }
-  });
+    });
+  } catch (const std::system_error& e) {
+    freenect_stop_depth(dev);
+    freenect_stop_video(dev);
+    ctx_ = dev_ = nullptr;
+    fail(std::string("could not start libfreenect's event loop thread: ") + e.what());
+  }
 }
 
 Grabber::~Grabber() { stop(); }
@@ -323,6 +332,7 @@ ReadResult Grabber::read() {
 
 void Grabber::stop() {
   if (!state_) return;
+  std::lock_guard<std::mutex> stopping(state_->stop_m);
   {
     std::lock_guard<std::mutex> lock(state_->m);
     if (state_->stopping) return;

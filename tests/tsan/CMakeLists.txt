@@ -40,3 +40,45 @@ target_link_libraries(tsan_stages PRIVATE demoseg_tsan_stages)
 demoseg_set_warnings(tsan_stages)
 # The self-test must be caught: TSan's report (exit 66) is its pass.
 set_tests_properties(tsan.selftest PROPERTIES PASS_REGULAR_EXPRESSION "ThreadSanitizer: data race")
+
+# The Kinect grabber's event-loop std::thread on Debian's fakenect, which replays a recording through the real
+# libfreenect API, so the loop thread runs the same code as on a device. libfreenect and fakenect stay
+# uninstrumented C; the grabber needs PCL's headers only, and core/types.cpp from demoseg_tsan_stages. Not
+# fakenect.cpp (the writer needs demoseg's io library): the test writes its own recording. src/kinect is not
+# part of this tree, hence its fakenect search once more.
+find_package(PkgConfig)
+find_package(Threads)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(FREENECT libfreenect)
+endif()
+find_path(DEMOSEG_FAKENECT_DIR NAMES libfreenect.so.0.5 libfreenect.so
+          PATHS ${FREENECT_LIBRARY_DIRS}/fakenect /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/fakenect NO_DEFAULT_PATH)
+if(NOT FREENECT_FOUND OR NOT DEMOSEG_FAKENECT_DIR OR NOT Threads_FOUND)
+  # As tsan.unavailable: install-deps.sh installs libfreenect-dev, so its absence fails the gate, not skips it.
+  message(WARNING "demoseg: no libfreenect-dev or no fakenect (<libdir>/fakenect): tsan.kinect_grabber not built")
+  add_test(NAME tsan.kinect_unavailable COMMAND ${CMAKE_COMMAND} -E echo "no libfreenect or fakenect: apt-get install libfreenect-dev")
+  set_tests_properties(tsan.kinect_unavailable PROPERTIES LABELS tsan WILL_FAIL ON)
+  return()
+endif()
+add_library(demoseg_tsan_kinect STATIC
+  ${PROJECT_SOURCE_DIR}/src/kinect/calibration.cpp
+  ${PROJECT_SOURCE_DIR}/src/kinect/fakenect_read.cpp
+  ${PROJECT_SOURCE_DIR}/src/kinect/grabber.cpp
+  ${PROJECT_SOURCE_DIR}/src/kinect/registration.cpp
+)
+target_include_directories(demoseg_tsan_kinect SYSTEM PRIVATE ${FREENECT_INCLUDE_DIRS})
+target_link_libraries(demoseg_tsan_kinect PUBLIC demoseg_tsan_stages PRIVATE ${FREENECT_LINK_LIBRARIES}
+                      Threads::Threads ${CMAKE_DL_LIBS})
+add_executable(tsan_grabber tsan_grabber.cpp)
+target_link_options(tsan_grabber PRIVATE -fsanitize=thread)
+target_link_libraries(tsan_grabber PRIVATE demoseg_tsan_kinect)
+demoseg_set_warnings(tsan_grabber)
+# Linked against the real libfreenect; LD_LIBRARY_PATH puts fakenect's first, as libfreenect-bin's `fakenect`
+# wrapper does. The program writes its recording and sets FAKENECT_PATH for the replays itself.
+add_test(NAME tsan.kinect_grabber COMMAND tsan_grabber ${CMAKE_CURRENT_BINARY_DIR}/kinect-scratch)
+# ignore_noninstrumented_modules=0 here: with 1 (which libomp needs), clang 14's TSan also ignores the
+# accesses inside interceptors such as memcpy, and a stats() copy without its lock went unreported (0 of 6
+# runs; 4 of 4 with 0). No OpenMP here, and libfreenect's own threads are clean at 0.
+set(tsan_grabber_env "TSAN_OPTIONS=ignore_noninstrumented_modules=0 halt_on_error=1 exitcode=66 history_size=7")
+set_tests_properties(tsan.kinect_grabber PROPERTIES LABELS tsan TIMEOUT 300
+                     ENVIRONMENT "${tsan_grabber_env};LD_LIBRARY_PATH=${DEMOSEG_FAKENECT_DIR}")

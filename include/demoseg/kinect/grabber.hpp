@@ -69,7 +69,9 @@ class Grabber {
   /// event loop ended: unplugged device, end of a fakenect recording), or Stopped after stop().
   ReadResult read();
   /// Stops streaming and closes the device: joins the event loop (it returns every 100 ms at most), stops
-  /// both streams, closes the device and shuts libfreenect down. Idempotent.
+  /// both streams, closes the device and shuts libfreenect down. Idempotent, and safe from several threads:
+  /// every caller returns once the device is closed. Frames already queued are still returned by read()
+  /// before it reports Stopped.
   void stop();
   GrabberStats stats() const;
   const GrabberParams& params() const { return params_; }
