@@ -169,59 +169,69 @@ double blindFraction(const ScanView& view, int window_px) {
   return static_cast<double>(n) / static_cast<double>(blind.size());
 }
 
+// Where a point in reference coordinates lands in the reference's image pyramid level, and whether it is in
+// front of the reference surface there. Shared by the occluder test and the slide search so the two agree on
+// what "in front" means: by more than `margin`, and by more than 6 sigma of both depths (the noise grows
+// like z^2, so sigma(z) = k z^2 and no root per point).
+struct RefProjection {
+  const ScanView& ref;
+  double fx, fy, cx, cy, k;
+  RefProjection(const ScanView& r, const DepthNoiseModel& noise)
+      : ref(r), fx(r.camera.fx / r.level_scale), fy(r.camera.fy / r.level_scale), cx(r.camera.cx / r.level_scale),
+        cy(r.camera.cy / r.level_scale), k(noise.sigmaAt1m()) {}
+  // The reference reading under p, or nullptr when p projects off the level or onto a hole.
+  const Eigen::Vector3f* land(const Eigen::Vector3d& p) const {
+    if (!(p.z() > 1e-3)) return nullptr;
+    const int u = static_cast<int>(std::lround(fx * p.x() / p.z() + cx));
+    const int v = static_cast<int>(std::lround(fy * p.y() / p.z() + cy));
+    if (u < 0 || v < 0 || u >= ref.level_width || v >= ref.level_height) return nullptr;
+    const Eigen::Vector3f& q = ref.level_points[static_cast<std::size_t>(v) * ref.level_width + u];
+    return ScanView::valid(q) ? &q : nullptr;
+  }
+  bool inFront(const Eigen::Vector3d& p, const Eigen::Vector3f& q, double margin) const {
+    const double qz = q.z();
+    return p.z() < qz - std::max(margin, 6.0 * k * std::hypot(p.z() * p.z(), qz * qz));
+  }
+};
+
 // Of this frame's samples that land on reference readings (by T_ref_frame), the fraction in front of the
-// reference surface by more than `margin` (and by more than 6 sigma of both depths).
+// reference surface.
 double occludedFraction(const ScanView& view, const ScanView& ref, const Pose& T, double margin,
                         const DepthNoiseModel& noise) {
-  const int W = ref.level_width, H = ref.level_height, s = ref.level_scale;
-  const double fx = ref.camera.fx / s, fy = ref.camera.fy / s, cx = ref.camera.cx / s, cy = ref.camera.cy / s;
+  const RefProjection proj(ref, noise);
   std::size_t seen = 0, front = 0;
   for (const Eigen::Vector3f& x : view.samples) {
     const Eigen::Vector3d p = T * x.cast<double>();
-    if (p.z() <= 1e-3) continue;
-    const int u = static_cast<int>(std::lround(fx * p.x() / p.z() + cx)), v = static_cast<int>(std::lround(fy * p.y() / p.z() + cy));
-    if (u < 0 || v < 0 || u >= W || v >= H) continue;
-    const Eigen::Vector3f& q = ref.level_points[static_cast<std::size_t>(v) * W + u];
-    if (!ScanView::valid(q)) continue;
+    const Eigen::Vector3f* q = proj.land(p);
+    if (!q) continue;
     ++seen;
-    const double tol = std::max(margin, 6.0 * std::hypot(noise.sigma(p.z()), noise.sigma(q.z())));
-    front += p.z() < q.z() - tol;
+    front += proj.inFront(p, *q, margin);
   }
   return seen ? static_cast<double>(front) / static_cast<double>(seen) : 0.0;
 }
 
 // Counts, over `pts` (a frame's samples in reference coordinates, moved by `shift`), those that land on
-// reference readings and those of them in front of the reference surface by more than max(margin, 6 sigma).
+// reference readings and those of them in front of the reference surface.
 // With `was_front` (each point's verdict at no shift), a point that was in front and now lands on no
 // reading still counts as in front: sliding the foreground off the reference explains nothing.
 struct FrontCount {
   std::size_t seen = 0, front = 0;
   double fraction() const { return seen ? static_cast<double>(front) / static_cast<double>(seen) : 0.0; }
 };
-FrontCount countFront(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector3d& shift, const ScanView& ref,
-                      double margin, const DepthNoiseModel& noise, const std::vector<std::uint8_t>* was_front,
+FrontCount countFront(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector3d& shift, const RefProjection& proj,
+                      double margin, const std::vector<std::uint8_t>* was_front,
                       std::vector<std::uint8_t>* is_front = nullptr) {
-  const int W = ref.level_width, H = ref.level_height, s = ref.level_scale;
-  const double fx = ref.camera.fx / s, fy = ref.camera.fy / s, cx = ref.camera.cx / s, cy = ref.camera.cy / s;
-  const double k = noise.sigmaAt1m();
   FrontCount c;
   if (is_front) is_front->assign(pts.size(), 0);
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const Eigen::Vector3d p = pts[i] + shift;
-    const Eigen::Vector3f* q = nullptr;
-    if (p.z() > 1e-3) {
-      const int u = static_cast<int>(std::lround(fx * p.x() / p.z() + cx)), v = static_cast<int>(std::lround(fy * p.y() / p.z() + cy));
-      if (u >= 0 && v >= 0 && u < W && v < H && ScanView::valid(ref.level_points[static_cast<std::size_t>(v) * W + u]))
-        q = &ref.level_points[static_cast<std::size_t>(v) * W + u];
-    }
+    const Eigen::Vector3f* q = proj.land(p);
     if (!q) {
       if (was_front && (*was_front)[i]) ++c.front, ++c.seen;
       continue;
     }
     ++c.seen;
-    const double qz = q->z();
-    const double tol = std::max(margin, 6.0 * k * std::hypot(p.z() * p.z(), qz * qz));
-    const bool f = p.z() < qz - tol;
+    const bool f = proj.inFront(p, *q, margin);
     c.front += f;
     if (is_front) (*is_front)[i] = f;
   }
@@ -242,14 +252,14 @@ struct SlideResult {
 std::optional<SlideResult> slideAlongWall(const ScanView& view, const ScanView& ref, const Pose& T, const Plane& ref_plane,
                                           const PropagatorParams& p) {
   if (!(p.max_slide_m > 0)) return std::nullopt;
-  const DepthNoiseModel& noise = p.registration.noise;
+  const RefProjection proj(ref, p.registration.noise);
   // A uniform subsample keeps a search to ~2 M projections (a few ms), run only on a trigger.
   const std::size_t stride = std::max<std::size_t>(1, view.samples.size() / 3000);
   std::vector<Eigen::Vector3d> pts;
   pts.reserve(view.samples.size() / stride + 1);
   for (std::size_t i = 0; i < view.samples.size(); i += stride) pts.push_back(T * view.samples[i].cast<double>());
   std::vector<std::uint8_t> front0;
-  const FrontCount c0 = countFront(pts, Eigen::Vector3d::Zero(), ref, p.slide_margin_m, noise, nullptr, &front0);
+  const FrontCount c0 = countFront(pts, Eigen::Vector3d::Zero(), proj, p.slide_margin_m, nullptr, &front0);
   if (c0.seen == 0 || c0.fraction() <= p.slide_trigger_fraction || c0.front < p.slide_min_samples) return std::nullopt;
   const Eigen::Vector3d n = ref_plane.normal();
   Eigen::Vector3d e1 = Eigen::Vector3d::UnitX() - n * n.x();
@@ -268,19 +278,17 @@ std::optional<SlideResult> slideAlongWall(const ScanView& view, const ScanView& 
   for (int i = -m0; i <= m0; ++i)
     for (int j = -m0; j <= m0; ++j) {
       const Eigen::Vector2d d = step0 * Eigen::Vector2d(i, j);
-      const FrontCount c = countFront(pts, d.x() * e1 + d.y() * e2, ref, p.slide_margin_m, noise, &front0);
+      const FrontCount c = countFront(pts, d.x() * e1 + d.y() * e2, proj, p.slide_margin_m, &front0);
       if (c.seen < c0.seen / 2) continue;  // slid mostly off the reference: no evidence either way
       coarse.push_back({d, c.fraction()});
       best_frac = std::min(best_frac, c.fraction());
     }
   const double good_enough = best_frac + 0.25 * (c0.fraction() - best_frac);
   Eigen::Vector2d best(0, 0);
-  double best_norm = 1e9;
+  double best_norm = 1e9, chosen_frac = c0.fraction();
   for (const Cand& c : coarse)
-    if (c.frac <= good_enough && c.d.norm() < best_norm - 1e-9) best = c.d, best_norm = c.d.norm();
-  best_frac = c0.fraction();
-  for (const Cand& c : coarse)
-    if (c.d == best) best_frac = c.frac;
+    if (c.frac <= good_enough && c.d.norm() < best_norm - 1e-9) best = c.d, best_norm = c.d.norm(), chosen_frac = c.frac;
+  best_frac = chosen_frac;
   struct Level { double step, half; };
   for (const Level& L : {Level{0.005, 0.015}, Level{0.002, 0.004}}) {
     const Eigen::Vector2d centre = best;
@@ -288,7 +296,7 @@ std::optional<SlideResult> slideAlongWall(const ScanView& view, const ScanView& 
     for (int i = -m; i <= m; ++i)
       for (int j = -m; j <= m; ++j) {
         const Eigen::Vector2d d = centre + L.step * Eigen::Vector2d(i, j);
-        const FrontCount c = countFront(pts, d.x() * e1 + d.y() * e2, ref, p.slide_margin_m, noise, &front0);
+        const FrontCount c = countFront(pts, d.x() * e1 + d.y() * e2, proj, p.slide_margin_m, &front0);
         if (c.seen < c0.seen / 2) continue;
         if (c.fraction() < best_frac - 1e-12 ||
             (c.fraction() <= best_frac + 1e-12 && d.norm() < best.norm() - 1e-9)) {
@@ -451,7 +459,7 @@ FrameResult Propagator::processView(ScanView& view) {
                         "foreground (%.1f %% -> %.1f %% of the view in front of the wall); an odometry fault",
                         slide->shift.norm() * 1000, 100 * slide->before, 100 * slide->after);
           r.slide_m = slide->shift.norm();
-          if (degraded.empty()) degraded = buf;
+          degraded = buf;
         }
         r.blind_fraction = std::max(0.0, blindFraction(view, p.blind_window_px) - s.ref_blind);
         if (degraded.empty() && r.blind_fraction > p.max_blind_fraction)
