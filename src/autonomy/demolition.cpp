@@ -241,7 +241,10 @@ struct DemolitionLoop::Impl {
     Pose T_model_cam = Pose::Identity();
     int stamp = 0;
     bool dead_reckoned = false;
+    std::size_t readings = 0;  // depth pixels with a reading
   };
+  // Readings of the last snapshot that was used: the yardstick for a dropped frame (see needsRetake).
+  std::size_t good_readings = 0;
   int dead_reckoned_in_a_row = 0;
   Pose T_model_ref = Pose::Identity();  // the propagator's reference frame (the survey, or a re-survey) in the model
   int resurveys = 0;
@@ -383,9 +386,10 @@ struct DemolitionLoop::Impl {
   // so the camera pose is the previous one: registering again would only add its noise to the diff. After a
   // relocation the pose comes from registration to the survey; if that is lost, from odometry since the last
   // registered frame (flagged), at most max_dead_reckoned times in a row.
-  bool perceive(Frame& f, bool moved, std::string* why) {
+  void perceive(Frame& f, bool moved, std::string* why) {
     const Frame prev = f;
     f.snap = robot.snapshot();
+    f.readings = readingsOf(f.snap.depth);
     f.result = prop.process(f.snap.depth, f.snap.camera, f.snap.odometry_camera, f.snap.time_s);
     f.dead_reckoned = false;
     if (!moved) {
@@ -403,21 +407,28 @@ struct DemolitionLoop::Impl {
     // which every contact check reads, keeps what it had; the retake observes instead.
     if (f.result.status != FrameStatus::Degraded)
       map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
-    return true;
   }
-  // A degraded snapshot is retaken from where the robot stands (the camera settles, a person walks on; an
-  // odometry fault the propagator re-localised is gone from the next frame, which chains from the corrected
-  // pose). Returns the number of retakes; false from perceive() is passed on through `ok`.
-  int retakeDegraded(Frame& f, bool moved, std::string* why, bool* ok) {
+  static std::size_t readingsOf(const DepthImage& d) {
+    return static_cast<std::size_t>(std::count_if(d.data.begin(), d.data.end(), [](std::uint16_t r) { return r != 0; }));
+  }
+  // A snapshot to look at again: a degraded one (a slide the propagator re-localised, an occluder, blur), or
+  // one with under half the readings of the last one used. A push takes a brick, a few per cent of the view,
+  // so losing half is the sensor (a dropped or torn frame), and the diff would read its holes as demolition.
+  // A lost one is not retaken: after a push the pose does not come from registration, which fails there for
+  // a reason the same view repeats (the wall changed too much since the reference).
+  bool needsRetake(const Frame& f) const {
+    return f.result.status == FrameStatus::Degraded || 2 * f.readings < good_readings;
+  }
+  // Retakes from where the robot stands (the camera settles, a person walks on, a whole frame follows a
+  // dropped one; an odometry fault the propagator re-localised is gone from the next frame, which chains from
+  // the corrected pose). Returns the number of retakes.
+  int retakeIfNeeded(Frame& f, bool moved, std::string* why) {
     int n = 0;
-    *ok = true;
-    while (n < p.max_degraded_retakes && f.result.status == FrameStatus::Degraded) {
+    while (n < p.max_degraded_retakes && needsRetake(f)) {
       ++n;
-      if (!perceive(f, moved, why)) {
-        *ok = false;
-        break;
-      }
+      perceive(f, moved, why);
     }
+    if (2 * f.readings >= good_readings) good_readings = f.readings;
     return n;
   }
   Pose baseEstimate(const Frame& f) const { return f.T_model_cam * T_cam_base; }
@@ -425,6 +436,7 @@ struct DemolitionLoop::Impl {
   void survey(DemolitionReport& rep) {
     Frame f;
     f.snap = robot.snapshot();
+    f.readings = good_readings = readingsOf(f.snap.depth);
     // The reference frame holds the wall and what is on it, not the room behind (see seeWall).
     const DepthImage ref = cropped(f.snap.depth, rep.approach.standoff_m + 0.5, f.snap.camera.depth_scale);
     f.result = prop.process(ref, f.snap.camera, f.snap.odometry_camera, f.snap.time_s);  // throws DataError
@@ -1036,8 +1048,7 @@ struct DemolitionLoop::Impl {
       robot.moveBase(inc.x(), inc.y(), inc.z());
       perceive(last, true, why);
       // The re-survey's last frame becomes the reference for every later one: never a degraded one.
-      bool ok = true;
-      retakeDegraded(last, true, why, &ok);
+      retakeIfNeeded(last, true, why);
     }
     if (last.result.status == FrameStatus::Degraded) {
       *why = "re-survey " + std::to_string(resurveys) + " stayed degraded: " + last.result.message;
@@ -1068,11 +1079,9 @@ struct DemolitionLoop::Impl {
       log.reached_error_deg = std::abs(inc.z()) / kDeg;
       if (it > 0 && log.reached_error_m < p.relocate_tol_m && log.reached_error_deg < p.relocate_tol_deg) break;
       robot.moveBase(inc.x(), inc.y(), inc.z());
-      if (!perceive(last, true, why)) return false;
+      perceive(last, true, why);
       // Each step's pose steers the next move, so a degraded one is looked at again before it is used.
-      bool ok = true;
-      log.retakes += retakeDegraded(last, true, why, &ok);
-      if (!ok) return false;
+      log.retakes += retakeIfNeeded(last, true, why);
     }
     // Still degraded after the retakes: its pose is the best estimate, but not one to push from; it counts
     // like a relocation without registration.
@@ -1189,13 +1198,16 @@ struct DemolitionLoop::Impl {
           // Verify: snapshot, propagate, diff against the snapshot the contact was chosen on.
           Frame before = last;
           std::string lost;
-          bool ok = perceive(last, false, &lost);
+          perceive(last, false, &lost);
           // A degraded verification snapshot (someone stepped in, the camera shook from the push) would put
-          // its occluder or blur into the diff: look again from the same pose.
-          if (ok) s.retakes = retakeDegraded(last, false, &lost, &ok);
-          if (!ok) {
+          // its occluder or blur into the diff, and a dropped frame its holes: look again from the same pose.
+          s.retakes = retakeIfNeeded(last, false, &lost);
+          // Still without readings: the sensor has failed, not the tracking. Say so and stop.
+          if (2 * last.readings < good_readings) {
             rep.status = "lost";
-            rep.message = "tracking lost after push " + std::to_string(step) + ": " + lost;
+            rep.message = "no usable snapshot after push " + std::to_string(step) + " in " +
+                          std::to_string(s.retakes + 1) + " tries: " + std::to_string(last.readings) +
+                          " depth readings, against " + std::to_string(good_readings) + " in the last one used";
             rep.steps.push_back(s);
             return finish(rep);
           }
@@ -1241,7 +1253,7 @@ struct DemolitionLoop::Impl {
     for (int it = 0; it < 2; ++it) {
       const Eigen::Vector3d inc = increment(baseEstimate(last), target);
       robot.moveBase(inc.x(), inc.y(), inc.z());
-      if (!perceive(last, true, &why)) break;
+      perceive(last, true, &why);
     }
     rep.final_view = view(last, {}, nullptr, bannerText(int(rep.steps.size()), rep.progress));
     return rep;

@@ -2,6 +2,7 @@
 // simulator's ground truth: collisions, the approach, the relocations, progress and each push's area.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "demoseg/autonomy/demolition.hpp"
@@ -120,6 +121,11 @@ TEST_CASE("bad situations end with a clear status, never a collision or a hang",
     autonomy::DemolitionParams dp;
     dp.standoffs_m.clear();
     CHECK_THROWS_AS(autonomy::DemolitionLoop(robot, dp), ParameterError);
+    for (int retakes : {-1, 101}) {
+      autonomy::DemolitionParams bad;
+      bad.max_degraded_retakes = retakes;
+      CHECK_THROWS_AS(autonomy::DemolitionLoop(robot, bad), ParameterError);
+    }
   }
 }
 
@@ -131,9 +137,18 @@ class FaultyRobot : public autonomy::RobotInterface {
  public:
   FaultyRobot(autonomy::SimRobot& r, int jump_after, Eigen::Vector3d jump, int person_after)
       : r_(r), jump_after_(jump_after), jump_(std::move(jump)), person_after_(person_after) {}
+  // The `drop_count` snapshots after the `drop_after_push`-th arm execution come without a single reading (a
+  // dropped frame; a large count is a sensor that died).
+  void dropAfterPush(int push, int count) { drop_after_push_ = push, drop_left_ = count; }
   const robot::YoubotModel& model() const override { return r_.model(); }
   autonomy::Snapshot snapshot() override {
     autonomy::Snapshot s = r_.snapshot();
+    if (pushes_ >= drop_after_push_ && drop_left_ > 0) {
+      --drop_left_;
+      ++dropped_;
+      std::fill(s.depth.data.begin(), s.depth.data.end(), std::uint16_t{0});
+      return s;
+    }
     if (moves_ >= jump_after_) {
       Pose J = Pose::Identity();
       J.translation() = jump_;
@@ -156,9 +171,10 @@ class FaultyRobot : public autonomy::RobotInterface {
   }
   autonomy::ArmExecution executeArm(const std::vector<robot::JointVector>& path,
                                     const std::vector<robot::JointVector>& approach) override {
+    ++pushes_;
     return r_.executeArm(path, approach);
   }
-  int occluded_ = 0;
+  int occluded_ = 0, dropped_ = 0;
 
  private:
   autonomy::SimRobot& r_;
@@ -167,6 +183,7 @@ class FaultyRobot : public autonomy::RobotInterface {
   int person_after_;
   int moves_ = 0;
   bool person_shown_ = false;
+  int pushes_ = 0, drop_after_push_ = 1 << 30, drop_left_ = 0;
 };
 }  // namespace
 
@@ -200,4 +217,46 @@ TEST_CASE("degraded snapshots are retaken before a push: an odometry jump along 
     CHECK(st.frame_status != "degraded");  // empty for a step that did not push
   }
   CHECK(s.progress_error_max_pp <= 4.0);
+}
+
+TEST_CASE("a dropped frame after a push is retaken, and a sensor that dies ends the run as lost, not as progress",
+          "[autonomy][loop][faults]") {
+  autonomy::SimRobotParams sp;
+  sp.seed = 2;
+  autonomy::SimRobot sim(sp);
+  FaultyRobot robot(sim, 1 << 30, Eigen::Vector3d::Zero(), 1 << 30);
+  autonomy::DemolitionParams dp;
+  dp.seed = 2;
+  dp.max_pushes = 6;
+  SECTION("one frame without readings after the third push") {
+    robot.dropAfterPush(3, 1);
+    autonomy::DemolitionLoop loop(robot, dp, &sim);
+    loop.onStep({}, false);
+    const autonomy::DemolitionReport rep = loop.run();
+    const autonomy::DemolitionSummary s = autonomy::summarize(rep, &sim);
+    INFO(rep.status << ": " << rep.message);
+    CHECK((rep.status == "done" || rep.status == "max_pushes"));
+    CHECK(robot.dropped_ == 1);
+    int retakes = 0;
+    for (const auto& st : rep.steps) retakes += st.retakes;
+    CHECK(retakes >= 1);
+    // The hole-filled frame never reached the diff: progress stays with the truth (the same bound as above).
+    CHECK(s.progress_error_max_pp <= 4.0);
+    CHECK(s.collisions == 0);
+  }
+  SECTION("no reading at all from the third push on") {
+    robot.dropAfterPush(3, 1 << 30);
+    autonomy::DemolitionLoop loop(robot, dp, &sim);
+    loop.onStep({}, false);
+    const autonomy::DemolitionReport rep = loop.run();
+    INFO(rep.status << ": " << rep.message);
+    CHECK(rep.status == "lost");
+    CHECK(rep.message.find("no usable snapshot after push") != std::string::npos);
+    CHECK(rep.message.find("0 depth readings, against") != std::string::npos);
+    // The last logged step is the one whose verification failed; no progress was taken from it.
+    REQUIRE(!rep.steps.empty());
+    CHECK(rep.steps.back().frame_status.empty());
+    CHECK(rep.steps.back().retakes == dp.max_degraded_retakes);
+    CHECK(sim.collisions() == 0);
+  }
 }
