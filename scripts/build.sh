@@ -7,7 +7,10 @@ preset=${1:-release}
 case "$preset" in
   release) args=(-DCMAKE_BUILD_TYPE=Release) ;;
   debug) args=(-DCMAKE_BUILD_TYPE=Debug) ;;
-  asan) args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DDEMOSEG_SANITIZE=ON) ;;
+  # -O1 -g1: a third of -O2 -g's compile time under ASan (70 -> 25 s for the heaviest file), line tables are
+  # enough for the reports, and assertions stay on (no NDEBUG).
+  asan) args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DDEMOSEG_SANITIZE=ON "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1"
+              "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1") ;;
   *) echo "build.sh: unknown preset '$preset' (release, debug, asan)" >&2; exit 2 ;;
 esac
 # The Kinect adapter is built (and its fakenect replay tests run) whenever libfreenect is installed, which
