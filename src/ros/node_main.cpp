@@ -3,11 +3,10 @@
 // Threads: roscpp's spinner only stores the newest cloud in a one-slot mailbox (counting the cloud it
 // replaces, and gaps in header.seq, as dropped); the main thread takes the newest cloud, looks up its
 // odometry and runs the FrameProcessor. A slow frame therefore drops stale clouds instead of queueing them,
-// and the drop count is in every status and progress message.
+// and the drop count is in every status and progress message. The hand-off is demoseg/ros/mailbox.hpp, kept
+// free of ROS so that ThreadSanitizer can test it (tests/tsan/tsan_node_mailbox.cpp).
 #include <chrono>
-#include <condition_variable>
-#include <deque>
-#include <mutex>
+#include <cmath>
 
 #include <ros/ros.h>
 #include <std_msgs/String.h>
@@ -16,6 +15,7 @@
 
 #include "demoseg/core/error.hpp"
 #include "demoseg/ros/frame_processor.hpp"
+#include "demoseg/ros/mailbox.hpp"
 #include "node_params.hpp"
 
 namespace demoseg::ros1 {
@@ -48,41 +48,19 @@ class Node {
     spinner.start();
     publishProgress();
     while (ros::ok()) {
-      sensor_msgs::PointCloud2ConstPtr cloud;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait_for(lock, std::chrono::milliseconds(100), [&] { return static_cast<bool>(next_); });
-        if (!next_) continue;
-        cloud.swap(next_);
-        processor_.stats().dropped = dropped_;
-      }
+      // The timeout is how often ros::ok() is looked at when no clouds come.
+      const sensor_msgs::PointCloud2ConstPtr cloud = mailbox_.takeCloud(
+          std::chrono::milliseconds(100), [&](std::size_t dropped) { processor_.stats().dropped = dropped; });
+      if (!cloud) continue;
       handle(*cloud);
     }
     spinner.stop();
   }
 
  private:
-  void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (next_) ++dropped_;  // a newer cloud makes the waiting one stale
-    // Clouds roscpp itself dropped before this callback (its queue holds one) show as gaps in seq.
-    if (have_seq_ && msg->header.seq > last_seq_ + 1) dropped_ += msg->header.seq - last_seq_ - 1;
-    have_seq_ = true;
-    last_seq_ = msg->header.seq;
-    next_ = msg;
-    cv_.notify_one();
-  }
-
-  void onInfo(const sensor_msgs::CameraInfoConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    info_ = msg;
-  }
-
-  void onOdom(const nav_msgs::OdometryConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    odom_.push_back(msg);
-    while (odom_.size() > 200) odom_.pop_front();
-  }
+  void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) { mailbox_.postCloud(msg, msg->header.seq); }
+  void onInfo(const sensor_msgs::CameraInfoConstPtr& msg) { mailbox_.setInfo(msg); }
+  void onOdom(const nav_msgs::OdometryConstPtr& msg) { mailbox_.postOdom(msg); }
 
   void checkMaster(const ros::WallTimerEvent&) {
     const bool up = ros::master::check();
@@ -99,11 +77,7 @@ class Node {
       out = cfg_.camera;
       return true;
     }
-    sensor_msgs::CameraInfoConstPtr info;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      info = info_;
-    }
+    const sensor_msgs::CameraInfoConstPtr info = mailbox_.info();
     if (!info) {
       problem = "no sensor_msgs/CameraInfo received on " + cfg_.camera_info_topic +
                 " yet, and no ~camera/fx parameter: the intrinsics are unknown";
@@ -125,14 +99,8 @@ class Node {
       tf_.canTransform(cfg_.odom_frame, frame, cloud.header.stamp, ros::Duration(cfg_.tf_timeout_s), &err);
       return lookupOdometry(tf_, cfg_.odom_frame, frame, cloud.header.stamp);
     }
-    nav_msgs::OdometryConstPtr best;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      for (const auto& m : odom_)
-        if (!best || std::abs((m->header.stamp - cloud.header.stamp).toSec()) <
-                         std::abs((best->header.stamp - cloud.header.stamp).toSec()))
-          best = m;
-    }
+    const nav_msgs::OdometryConstPtr best = mailbox_.nearestOdom(
+        [&](const nav_msgs::Odometry& m) { return std::abs((m.header.stamp - cloud.header.stamp).toSec()); });
     OdometryLookup out;
     if (!best) {
       out.problem = "no nav_msgs/Odometry received on " + cfg_.odom_topic + " yet";
@@ -201,14 +169,7 @@ class Node {
   ros::WallTimer master_timer_;
   bool master_up_ = true;
 
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  sensor_msgs::PointCloud2ConstPtr next_;
-  sensor_msgs::CameraInfoConstPtr info_;
-  std::deque<nav_msgs::OdometryConstPtr> odom_;
-  std::size_t dropped_ = 0;
-  bool have_seq_ = false;
-  std::uint32_t last_seq_ = 0;
+  NodeMailbox<sensor_msgs::PointCloud2ConstPtr, sensor_msgs::CameraInfoConstPtr, nav_msgs::OdometryConstPtr> mailbox_;
 };
 
 }  // namespace

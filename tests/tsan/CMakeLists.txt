@@ -3,6 +3,24 @@
 # the OpenMP stages' sources are compiled once more with -fsanitize=thread and LLVM's libomp, whose OMPT tool
 # Archer (libarcher.so, Debian's libomp-14-dev) tells TSan about OpenMP's barriers and reductions; GCC's libgomp
 # is not instrumented and would report its own barriers. PCL is used for its headers only.
+set(DEMOSEG_TSAN_FLAGS -fsanitize=thread -fno-omit-frame-pointer -g -O1)
+find_package(Threads)
+
+# demoseg_node's hand-off between roscpp's spinner thread and its processing thread: the node's own
+# NodeMailbox (include/demoseg/ros/mailbox.hpp, header-only and free of ROS) driven by plain threads, since
+# roscpp is not instrumented. Needs neither ROS, PCL nor OpenMP, hence ahead of the checks below.
+add_executable(tsan_node_mailbox tsan_node_mailbox.cpp)
+target_include_directories(tsan_node_mailbox PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_compile_options(tsan_node_mailbox PRIVATE ${DEMOSEG_TSAN_FLAGS})
+target_link_options(tsan_node_mailbox PRIVATE -fsanitize=thread)
+target_link_libraries(tsan_node_mailbox PRIVATE Threads::Threads)
+demoseg_set_warnings(tsan_node_mailbox)
+add_test(NAME tsan.ros_mailbox COMMAND tsan_node_mailbox)
+# ignore_noninstrumented_modules=0 as for the grabber below: at 1, clang 14's TSan ignores the accesses
+# inside interceptors (memcpy and the like), and no libomp here needs it.
+set_tests_properties(tsan.ros_mailbox PROPERTIES LABELS tsan TIMEOUT 300 ENVIRONMENT
+                     "TSAN_OPTIONS=ignore_noninstrumented_modules=0 halt_on_error=1 exitcode=66 history_size=7")
+
 find_package(OpenMP COMPONENTS CXX)
 find_library(DEMOSEG_ARCHER NAMES archer libarcher.so PATHS /usr/lib/llvm-14/lib /usr/lib/llvm-15/lib)
 if(NOT OpenMP_CXX_FOUND OR NOT DEMOSEG_ARCHER)
@@ -14,7 +32,6 @@ if(NOT OpenMP_CXX_FOUND OR NOT DEMOSEG_ARCHER)
 endif()
 find_path(DEMOSEG_PCL_INCLUDE pcl/point_types.h PATH_SUFFIXES pcl-1.13 pcl-1.12 pcl-1.14)
 
-set(DEMOSEG_TSAN_FLAGS -fsanitize=thread -fno-omit-frame-pointer -g -O1)
 add_library(demoseg_tsan_stages STATIC
   ${PROJECT_SOURCE_DIR}/src/core/types.cpp
   ${PROJECT_SOURCE_DIR}/src/registration/preprocess.cpp
