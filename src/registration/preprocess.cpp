@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 #include <pcl/point_types.h>
@@ -18,7 +19,8 @@ std::uint64_t nextScanId() {
 namespace {
 
 // Voxel keys: 21 bits per axis around the camera, +-10 km at 1 cm, far beyond any depth sensor. The offset
-// is added in double so that the truncation is a floor (float would lose the low bits at 2^20).
+// is added in double so that the truncation is a floor (float would lose the low bits at 2^20). (A float
+// version with an int32 floor correction took 2.7 times the instructions: GCC branches on the correction.)
 inline std::uint64_t voxelKey(const Eigen::Vector3f& p, double inv) {
   const auto q = [inv](float x) {
     return static_cast<std::uint64_t>(static_cast<std::int64_t>(x * inv + 1048576.0)) & 0x1FFFFF;
@@ -31,18 +33,16 @@ inline std::uint64_t voxelKey(const Eigen::Vector3f& p, double inv) {
 class VoxelAccumulator {
  public:
   void reset(std::size_t expected) {
-    std::size_t cap = std::max<std::size_t>(1024, keys_.size());  // never shrinks: no reallocation per frame
+    std::size_t cap = std::max<std::size_t>(1024, table_.size());  // never shrinks: no reallocation per frame
     while (cap < 2 * expected) cap <<= 1;
-    if (keys_.size() != cap) {
-      keys_.assign(cap, 0);
-      slots_.assign(cap, 0);
-      stamps_.assign(cap, 0);
+    if (table_.size() != cap) {
+      table_.assign(cap, Entry{});
       stamp_ = 0;
     }
-    // A slot is occupied only if it carries this pass's stamp: clearing the table is one increment, not a
+    // An entry is occupied only if it carries this pass's stamp: clearing the table is one increment, not a
     // memset of it per pass.
     if (++stamp_ == 0) {
-      std::fill(stamps_.begin(), stamps_.end(), 0);
+      std::fill(table_.begin(), table_.end(), Entry{});
       stamp_ = 1;
     }
     sums_.clear();
@@ -58,6 +58,11 @@ class VoxelAccumulator {
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // never a key: keys use 63 bits
 
  private:
+  // Key, slot and stamp side by side: a probe touches one 16-byte entry, not three arrays.
+  struct Entry {
+    std::uint64_t key = 0;
+    std::uint32_t slot = 0, stamp = 0;
+  };
   static std::size_t hash(std::uint64_t k) {
     k ^= k >> 33;
     k *= 0xff51afd7ed558ccdULL;
@@ -65,38 +70,33 @@ class VoxelAccumulator {
     return static_cast<std::size_t>(k);
   }
   std::uint32_t find(std::uint64_t key) {
-    if (2 * (sums_.size() + 1) > keys_.size()) grow();
-    const std::size_t mask = keys_.size() - 1;
+    if (2 * (sums_.size() + 1) > table_.size()) grow();
+    const std::size_t mask = table_.size() - 1;
     std::size_t h = hash(key) & mask;
-    while (stamps_[h] == stamp_ && keys_[h] != key) h = (h + 1) & mask;
-    if (stamps_[h] != stamp_) {
-      stamps_[h] = stamp_;
-      keys_[h] = key;
-      slots_[h] = static_cast<std::uint32_t>(sums_.size());
+    while (table_[h].stamp == stamp_ && table_[h].key != key) h = (h + 1) & mask;
+    Entry& e = table_[h];
+    if (e.stamp != stamp_) {
+      e.stamp = stamp_;
+      e.key = key;
+      e.slot = static_cast<std::uint32_t>(sums_.size());
       sums_.emplace_back(0, 0, 0, 0);
     }
-    return slots_[h];
+    return e.slot;
   }
   void grow() {
-    std::vector<std::uint64_t> old_keys(keys_.size() * 2, 0);
-    std::vector<std::uint32_t> old_slots(keys_.size() * 2, 0), old_stamps(keys_.size() * 2, 0);
-    old_keys.swap(keys_);
-    old_slots.swap(slots_);
-    old_stamps.swap(stamps_);
+    std::vector<Entry> old(table_.size() * 2);
+    old.swap(table_);
     const std::uint32_t old_stamp = stamp_;
     stamp_ = 1;
-    const std::size_t mask = keys_.size() - 1;
-    for (std::size_t i = 0; i < old_keys.size(); ++i) {
-      if (old_stamps[i] != old_stamp) continue;
-      std::size_t h = hash(old_keys[i]) & mask;
-      while (stamps_[h] == stamp_) h = (h + 1) & mask;
-      stamps_[h] = stamp_;
-      keys_[h] = old_keys[i];
-      slots_[h] = old_slots[i];
+    const std::size_t mask = table_.size() - 1;
+    for (const Entry& e : old) {
+      if (e.stamp != old_stamp) continue;
+      std::size_t h = hash(e.key) & mask;
+      while (table_[h].stamp == stamp_) h = (h + 1) & mask;
+      table_[h] = Entry{e.key, e.slot, stamp_};
     }
   }
-  std::vector<std::uint64_t> keys_;
-  std::vector<std::uint32_t> slots_, stamps_;
+  std::vector<Entry> table_;
   std::uint32_t stamp_ = 0;
   // xyz sum + count, in first-seen order. Single precision holds: a voxel gathers at most a few hundred
   // points of a few metres, so the sums keep ~1e-5 relative precision, micrometres.
@@ -263,12 +263,10 @@ void sampleVoxels(ScanView& view, const ScanParams& params) {
 
 }  // namespace
 
-void finalizeScan(ScanView& view, const ScanParams& params) {
-  if (params.level_scale < 1) throw ParameterError("ScanParams: level_scale must be >= 1");
-  if (params.threads < 1) throw ParameterError("ScanParams: threads must be >= 1");
+namespace {
+void finalizeCounted(ScanView& view, const ScanParams& params, std::size_t valid_count) {
   const int W = view.camera.width, H = view.camera.height, s = params.level_scale;
-  view.valid_count = static_cast<std::size_t>(
-      std::count_if(view.points.begin(), view.points.end(), [](const Eigen::Vector3f& p) { return ScanView::valid(p); }));
+  view.valid_count = valid_count;
   view.level_scale = s;
   view.level_width = W / s;
   view.level_height = H / s;
@@ -281,6 +279,19 @@ void finalizeScan(ScanView& view, const ScanParams& params) {
   sampleVoxels(view, params);
 }
 
+void checkScanParams(const ScanParams& params) {
+  if (params.level_scale < 1) throw ParameterError("ScanParams: level_scale must be >= 1");
+  if (params.threads < 1) throw ParameterError("ScanParams: threads must be >= 1");
+}
+}  // namespace
+
+void finalizeScan(ScanView& view, const ScanParams& params) {
+  checkScanParams(params);
+  finalizeCounted(view, params,
+                  static_cast<std::size_t>(std::count_if(view.points.begin(), view.points.end(),
+                                                         [](const Eigen::Vector3f& p) { return ScanView::valid(p); })));
+}
+
 void ensureNormals(ScanView& view, const ScanParams& params) {
   if (!view.hasNormals() && !view.level_points.empty()) computeNormals(view, params);
 }
@@ -288,6 +299,7 @@ void ensureNormals(ScanView& view, const ScanParams& params) {
 void prepareScanInto(ScanView& view, const DepthImage& depth, const CameraIntrinsics& camera, const ScanParams& params,
                      const Pose& odometry, double timestamp) {
   camera.validate("prepareScan");
+  checkScanParams(params);
   if (depth.width != camera.width || depth.height != camera.height || depth.channels != 1) {
     throw ParameterError("prepareScan: the depth image is " + std::to_string(depth.width) + "x" +
                          std::to_string(depth.height) + "x" + std::to_string(depth.channels) + " but the camera is " +
@@ -309,26 +321,45 @@ void prepareScanInto(ScanView& view, const DepthImage& depth, const CameraIntrin
   for (int v = 0; v < H; ++v) ry[v] = static_cast<float>((v - camera.cy) / camera.fy);
   const double raw_min = std::max(1.0, std::ceil(params.min_range_m * camera.depth_scale - 1e-9));
   const double raw_max = std::floor(params.max_range_m * camera.depth_scale + 1e-9);
-  const auto lo = static_cast<std::uint32_t>(std::min(raw_min, 65536.0));
-  const auto hi = static_cast<std::uint32_t>(std::clamp(raw_max, 0.0, 65535.0));
+  const auto lo = static_cast<int>(std::min(raw_min, 65536.0));
+  const auto hi = static_cast<int>(std::clamp(raw_max, 0.0, 65535.0));
   const float inv_scale = static_cast<float>(1.0 / camera.depth_scale);
-  const Eigen::Vector3f nan = ScanView::nanPoint();
-#pragma omp parallel for schedule(static) num_threads(params.threads) if (params.threads > 1)
+  std::uint32_t nan_bits;
+  {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(&nan_bits, &nan, sizeof nan_bits);
+  }
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "points are packed float triples");
+  std::size_t valid = 0;
+  // Branch-free, on the floats of the (packed, 3-float) points, so GCC vectorises it (checked with
+  // -fopt-info-vec: 4 pixels a step); NaN * ray stays NaN.
+  // Counting the readings here spares finalizeScan a pass over the 3.7 MB of points.
+#pragma omp parallel for schedule(static) num_threads(params.threads) if (params.threads > 1) reduction(+ : valid)
   for (int v = 0; v < H; ++v) {
     const std::uint16_t* row = depth.data.data() + static_cast<std::size_t>(v) * W;
-    Eigen::Vector3f* out = view.points.data() + static_cast<std::size_t>(v) * W;
+    float* out = view.points[static_cast<std::size_t>(v) * W].data();
     const float y = ry[v];
+    const float* r = rx.data();
+    std::uint32_t n = 0;
     for (int u = 0; u < W; ++u) {
-      const std::uint32_t raw = row[u];
-      if (raw < lo || raw > hi) {
-        out[u] = nan;
-        continue;
-      }
-      const float z = static_cast<float>(raw) * inv_scale;
-      out[u] = Eigen::Vector3f(z * rx[u], z * y, z);
+      const int raw = row[u];  // signed: SSE2 converts int32 to float, not uint32
+      const bool ok = (raw >= lo) & (raw <= hi);  // no short circuit: no branch
+      // z, or NaN by bit masks (a select GCC does not if-convert here): all-ones mask where out of range.
+      const float zf = static_cast<float>(raw) * inv_scale;
+      std::uint32_t bits;
+      std::memcpy(&bits, &zf, sizeof bits);
+      const std::uint32_t bad = static_cast<std::uint32_t>(ok) - 1u;
+      bits = (bits & ~bad) | (nan_bits & bad);
+      float z;
+      std::memcpy(&z, &bits, sizeof z);
+      out[3 * u] = z * r[u];
+      out[3 * u + 1] = z * y;
+      out[3 * u + 2] = z;
+      n += ok;
     }
+    valid += n;
   }
-  finalizeScan(view, params);
+  finalizeCounted(view, params, valid);
 }
 
 ScanView prepareScan(const DepthImage& depth, const CameraIntrinsics& camera, const ScanParams& params,

@@ -49,6 +49,8 @@ class RegionField {
     cell_ = std::max({0.005, size.x() / 1024.0, size.y() / 1024.0});
     gw_ = static_cast<int>(std::ceil(size.x() / cell_));
     gh_ = static_cast<int>(std::ceil(size.y() / cell_));
+    gwf_ = static_cast<float>(gw_);
+    ghf_ = static_cast<float>(gh_);
     x0_ = static_cast<float>(lo.x());
     y0_ = static_cast<float>(lo.y());
     inv_cell_ = static_cast<float>(1.0 / cell_);
@@ -69,7 +71,8 @@ class RegionField {
   /// Same answer as WallRegion::contains(q, margin).
   bool contains(float x, float y, float margin) const {
     const float fi = (x - x0_) * inv_cell_, fj = (y - y0_) * inv_cell_;
-    if (fi >= 0 && fj >= 0 && fi < gw_ && fj < gh_) {
+    // One branch for the four bounds (& not &&), against float bounds: no int-to-float conversion per call.
+    if ((fi >= 0.0f) & (fj >= 0.0f) & (fi < gwf_) & (fj < ghf_)) {
       const float d = field_[static_cast<std::size_t>(fj) * gw_ + static_cast<std::size_t>(fi)];
       if (d + half_diag_ <= margin) return true;
       if (d - half_diag_ > margin) return false;
@@ -92,6 +95,7 @@ class RegionField {
   std::vector<float> field_;
   double cell_ = 1;
   int gw_ = 0, gh_ = 0;
+  float gwf_ = 0, ghf_ = 0;
   float x0_ = 0, y0_ = 0, inv_cell_ = 1, half_diag_ = 0;
   bool usable_ = false;
 };
