@@ -35,6 +35,7 @@
 #include <thread>
 #include <vector>
 
+#include "tsan_check.hpp"
 #include "demoseg/kinect/fakenect.hpp"
 #include "demoseg/kinect/grabber.hpp"
 
@@ -43,7 +44,7 @@ extern char** environ;
 using namespace demoseg;
 using namespace demoseg::kinect;
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
+using tsan_check::Clock;
 
 namespace {
 
@@ -113,24 +114,9 @@ void writeRecording(const fs::path& dir) {
 
 // ---- checks -------------------------------------------------------------------------------------------
 
-std::mutex g_out;
-int g_failures = 0;
-const char* g_scenario = "";
-
-// Counts every failure, prints the first 20 of a scenario.
-#define CHECK(cond, ...)                                                       \
-  do {                                                                         \
-    if (!(cond)) {                                                             \
-      std::lock_guard<std::mutex> lock_(g_out);                                \
-      if (++g_failures <= 20) {                                                \
-        std::printf("%s: FAILED %s (line %d): ", g_scenario, #cond, __LINE__); \
-        std::printf(__VA_ARGS__);                                              \
-        std::printf("\n");                                                     \
-      }                                                                        \
-    }                                                                          \
-  } while (0)
-
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using tsan_check::g_failures;
+using tsan_check::g_scenario;
+using tsan_check::since;
 
 // Frame number of a delivered frame, from its device timestamp; kFrames if the timestamp is not one written.
 std::size_t frameOf(const KinectFrame& f) {

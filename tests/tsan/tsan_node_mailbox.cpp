@@ -24,9 +24,10 @@
 #include <thread>
 #include <vector>
 
+#include "tsan_check.hpp"
 #include "demoseg/ros/mailbox.hpp"
 
-using Clock = std::chrono::steady_clock;
+using tsan_check::Clock;
 using std::chrono::milliseconds;
 
 namespace {
@@ -48,24 +49,9 @@ using OdomPtr = std::shared_ptr<const Odom>;
 using Mailbox = demoseg::ros1::NodeMailbox<CloudPtr, InfoPtr, OdomPtr>;
 constexpr std::size_t kCap = Mailbox::kOdomCapacity;
 
-std::mutex g_out;
-int g_failures = 0;
-const char* g_scenario = "";
-
-// Counts every failure, prints the first 20 of a scenario.
-#define CHECK(cond, ...)                                                       \
-  do {                                                                         \
-    if (!(cond)) {                                                             \
-      std::lock_guard<std::mutex> lock_(g_out);                                \
-      if (++g_failures <= 20) {                                                \
-        std::printf("%s: FAILED %s (line %d): ", g_scenario, #cond, __LINE__); \
-        std::printf(__VA_ARGS__);                                              \
-        std::printf("\n");                                                     \
-      }                                                                        \
-    }                                                                          \
-  } while (0)
-
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using tsan_check::g_failures;
+using tsan_check::g_scenario;
+using tsan_check::since;
 
 CloudPtr cloud(std::uint32_t seq) { return std::make_shared<const Cloud>(Cloud{seq, static_cast<double>(seq)}); }
 
