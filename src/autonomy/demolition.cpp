@@ -416,9 +416,8 @@ struct DemolitionLoop::Impl {
   // so losing half is the sensor (a dropped or torn frame), and the diff would read its holes as demolition.
   // A lost one is not retaken: after a push the pose does not come from registration, which fails there for
   // a reason the same view repeats (the wall changed too much since the reference).
-  bool needsRetake(const Frame& f) const {
-    return f.result.status == FrameStatus::Degraded || 2 * f.readings < good_readings;
-  }
+  bool torn(const Frame& f) const { return 2 * f.readings < good_readings; }
+  bool needsRetake(const Frame& f) const { return f.result.status == FrameStatus::Degraded || torn(f); }
   // Retakes from where the robot stands (the camera settles, a person walks on, a whole frame follows a
   // dropped one; an odometry fault the propagator re-localised is gone from the next frame, which chains from
   // the corrected pose). Returns the number of retakes.
@@ -428,7 +427,7 @@ struct DemolitionLoop::Impl {
       ++n;
       perceive(f, moved, why);
     }
-    if (2 * f.readings >= good_readings) good_readings = f.readings;
+    if (!torn(f)) good_readings = f.readings;
     return n;
   }
   Pose baseEstimate(const Frame& f) const { return f.T_model_cam * T_cam_base; }
@@ -1203,7 +1202,7 @@ struct DemolitionLoop::Impl {
           // its occluder or blur into the diff, and a dropped frame its holes: look again from the same pose.
           s.retakes = retakeIfNeeded(last, false, &lost);
           // Still without readings: the sensor has failed, not the tracking. Say so and stop.
-          if (2 * last.readings < good_readings) {
+          if (torn(last)) {
             rep.status = "lost";
             rep.message = "no usable snapshot after push " + std::to_string(step) + " in " +
                           std::to_string(s.retakes + 1) + " tries: " + std::to_string(last.readings) +

@@ -18,14 +18,16 @@ struct Run {
   autonomy::DemolitionSummary summary;
 };
 
-Run runLoop(autonomy::SimRobot& robot, autonomy::DemolitionParams dp = {}) {
-  autonomy::DemolitionLoop loop(robot, dp, &robot);
+// `robot` may be a fault decorator around `truth`, the simulator the report is judged against.
+Run runLoop(autonomy::RobotInterface& robot, const autonomy::SimRobot& truth, autonomy::DemolitionParams dp = {}) {
+  autonomy::DemolitionLoop loop(robot, dp, &truth);
   loop.onStep({}, false);
   Run r;
   r.report = loop.run();
-  r.summary = autonomy::summarize(r.report, &robot);
+  r.summary = autonomy::summarize(r.report, &truth);
   return r;
 }
+Run runLoop(autonomy::SimRobot& robot, autonomy::DemolitionParams dp = {}) { return runLoop(robot, robot, dp); }
 
 // A removable brick the loop may leave standing: one the straight pusher cannot reach without touching
 // what stands above it (a brick still in place, or a tube within the tool's clearance band above its top).
@@ -196,10 +198,9 @@ TEST_CASE("degraded snapshots are retaken before a push: an odometry jump along 
   FaultyRobot robot(sim, 8, Eigen::Vector3d(0.08, 0, 0), 12);
   autonomy::DemolitionParams dp;
   dp.seed = 1;
-  autonomy::DemolitionLoop loop(robot, dp, &sim);
-  loop.onStep({}, false);
-  const autonomy::DemolitionReport rep = loop.run();
-  const autonomy::DemolitionSummary s = autonomy::summarize(rep, &sim);
+  const Run r = runLoop(robot, sim, dp);
+  const autonomy::DemolitionReport& rep = r.report;
+  const autonomy::DemolitionSummary& s = r.summary;
   INFO(rep.status << ": " << rep.message);
   REQUIRE((rep.status == "done" || rep.status == "lost"));
   CHECK(robot.occluded_ == 1);
@@ -230,10 +231,9 @@ TEST_CASE("a dropped frame after a push is retaken, and a sensor that dies ends 
   dp.max_pushes = 6;
   SECTION("one frame without readings after the third push") {
     robot.dropAfterPush(3, 1);
-    autonomy::DemolitionLoop loop(robot, dp, &sim);
-    loop.onStep({}, false);
-    const autonomy::DemolitionReport rep = loop.run();
-    const autonomy::DemolitionSummary s = autonomy::summarize(rep, &sim);
+    const Run r = runLoop(robot, sim, dp);
+    const autonomy::DemolitionReport& rep = r.report;
+    const autonomy::DemolitionSummary& s = r.summary;
     INFO(rep.status << ": " << rep.message);
     CHECK((rep.status == "done" || rep.status == "max_pushes"));
     CHECK(robot.dropped_ == 1);
@@ -246,9 +246,7 @@ TEST_CASE("a dropped frame after a push is retaken, and a sensor that dies ends 
   }
   SECTION("no reading at all from the third push on") {
     robot.dropAfterPush(3, 1 << 30);
-    autonomy::DemolitionLoop loop(robot, dp, &sim);
-    loop.onStep({}, false);
-    const autonomy::DemolitionReport rep = loop.run();
+    const autonomy::DemolitionReport rep = runLoop(robot, sim, dp).report;
     INFO(rep.status << ": " << rep.message);
     CHECK(rep.status == "lost");
     CHECK(rep.message.find("no usable snapshot after push") != std::string::npos);
