@@ -7,6 +7,7 @@ add_executable(demoseg_segmentation_tests
   test_robustness.cpp
   test_real_scans.cpp
   test_preprocess.cpp
+  test_classify.cpp
 )
 target_link_libraries(demoseg_segmentation_tests PRIVATE demoseg_test_main demoseg::core demoseg::sim Catch2::Catch2)
 target_include_directories(demoseg_segmentation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
