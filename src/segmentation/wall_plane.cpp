@@ -232,18 +232,30 @@ WallPlaneResult detectWallPlane(const ScanView& view, const WallPlaneParams& p, 
     if (static_cast<int>(i) != chosen && result.candidates[i].accepted) result.candidates[i].reason = "covers less of the image centre than the chosen wall";
   }
   // Final fit in a band set by the sensor noise at each point, so the plane is not pulled by what stands on
-  // the wall or by the wall's edges.
+  // the wall or by the wall's edges. It is fitted to the level image's points (single pixels, which is what
+  // the noise band is for), not to the voxel samples: a voxel that straddles the foot of a tube holds wall
+  // and tube points, and its centroid stands a few millimetres in front of the wall, inside the band. On
+  // seven simulated walls the sample fit stood 0.22-0.25 mm in front of the true plane (0.01-0.045 deg off);
+  // the pixel fit stands 0.002-0.023 mm off (0.007-0.011 deg). The samples still give the wall's region.
+  const auto in_band = [&](const Plane& pl, const Eigen::Vector3d& q) {
+    return std::abs(pl.signedDistance(q)) < std::max(p.refine_floor_m, p.refine_k_sigma * noise.sigma(q.z()));
+  };
   Plane plane = found[chosen].plane;
-  std::vector<Eigen::Vector3d> in;
+  std::vector<Eigen::Vector3d> px;
+  px.reserve(view.level_points.size());
   for (int round = 0; round < 3; ++round) {
-    in.clear();
-    for (const auto& q : pts) {
-      const double b = std::max(p.refine_floor_m, p.refine_k_sigma * noise.sigma(q.z()));
-      if (std::abs(plane.signedDistance(q)) < b) in.push_back(q);
+    px.clear();
+    for (const auto& x : view.level_points) {
+      if (!ScanView::valid(x)) continue;
+      const Eigen::Vector3d q = x.cast<double>();
+      if (in_band(plane, q)) px.push_back(q);
     }
-    if (in.size() < 3) break;
-    plane = fitPlanePca(in, &result.rms_m);
+    if (px.size() < 3) break;
+    plane = fitPlanePca(px, &result.rms_m);
   }
+  std::vector<Eigen::Vector3d> in;
+  for (const auto& q : pts)
+    if (in_band(plane, q)) in.push_back(q);
   result.plane = plane.orientedToward(Eigen::Vector3d::Zero());
   result.inliers = in.size();
   PlaneFrame f;

@@ -63,8 +63,8 @@ struct PlaneCandidate {
 struct WallPlaneResult {
   Plane plane;                   ///< oriented toward the camera
   WallRegion region;             ///< the inliers' extent
-  std::size_t inliers = 0;       ///< voxel samples in the final band
-  double rms_m = 0.0;            ///< of the final inliers
+  std::size_t inliers = 0;       ///< voxel samples in the final band (they span the region)
+  double rms_m = 0.0;            ///< of the final fit's inliers (level-image points in the noise band)
   std::vector<PlaneCandidate> candidates;
 };
 
