@@ -74,3 +74,43 @@ TEST_CASE("SAC-IA over NARF gives a usable initial alignment between neighbourin
   REQUIRE(e.translation_m < 0.03);
   REQUIRE(e.rotation_deg < 1.0);
 }
+
+TEST_CASE("ICP's source is real pixels on a grid, and the wall's normal carries no bias from it", "[registration]") {
+  const auto ds = io::Dataset::open(test::mockup30());
+  const auto f0 = ds.frame<pcl::PointXYZ>(0);
+  const ScanView ref = prepareScan(*f0.cloud, ds.camera(), {}, f0.odometry);
+  // Every source point is a reading of the level image (not a voxel centroid between two surfaces).
+  REQUIRE(ref.icp_points.size() > 5000);
+  std::size_t on_grid = 0;
+  for (const auto& x : ref.icp_points)
+    on_grid += std::find(ref.level_points.begin(), ref.level_points.end(), x) != ref.level_points.end();
+  CHECK(on_grid == ref.icp_points.size());
+  ScanParams bad;
+  bad.icp_source_step = 0;
+  REQUIRE_THROWS_WITH(prepareScan(*f0.cloud, ds.camera(), bad), Catch::Contains("icp_source_step"));
+
+  // Propagate the true frame-0 plane with the refined pose of every later frame and measure its signed
+  // offset from the true plane in that frame, at the wall's centre. A voxel that straddles a tube's foot has
+  // its centroid a few mm in front of the wall; with the voxel centroids as the source the mean offset over
+  // these 29 frames was +0.21 mm, with pixels +0.058 mm (not zero: a smaller bias of unknown origin remains).
+  // The random part is about sigma(1.6 m) / sqrt(7,600 points) ~ 0.05 mm a frame, ~0.01 mm for the mean,
+  // so 0.1 mm separates the two sources by far more than the noise.
+  auto refiner = makeRefiner("projective-icp");
+  refiner->setTarget(ref);
+  const Plane truth0 = ds.scene()->plane->transformed(f0.true_pose->inverse());
+  double sum = 0;
+  int n = 0;
+  for (std::size_t k = 1; k < ds.size(); ++k) {
+    const auto fk = ds.frame<pcl::PointXYZ>(k);
+    const ScanView cur = prepareScan(*fk.cloud, ds.camera(), {}, fk.odometry);
+    const RefineResult r = refiner->refine(cur, ref, f0.odometry.inverse() * fk.odometry, nullptr);
+    REQUIRE(r.converged);
+    const Pose truth = f0.true_pose->inverse() * *fk.true_pose;  // T_0_k
+    const Plane true_k = truth0.transformed(truth.inverse()), est_k = truth0.transformed(r.T_target_source.inverse());
+    const auto c = eval::wallCentre(cur, *ds.labels(k), true_k);
+    REQUIRE(c);
+    sum += est_k.signedDistance(true_k.project(*c));
+    ++n;
+  }
+  CHECK(std::abs(sum / n) < 1e-4);
+}
