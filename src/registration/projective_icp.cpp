@@ -103,9 +103,6 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   return S;
 }
 
-// Pixels on a grid where the view has them (see ScanView::icp_points), else the voxel samples.
-const std::vector<Eigen::Vector3f>& sourcePoints(const ScanView& v) { return v.icp_points.empty() ? v.samples : v.icp_points; }
-
 struct Accumulated {
   Matrix6d H = Matrix6d::Zero();
   Vector6d g = Vector6d::Zero();
@@ -122,9 +119,8 @@ Accumulated accumulate(const ScanView& src, const PackedTarget& tgt, const Pose&
   const float k_sigma = static_cast<float>(p.robust_k_sigma);
   // The upper triangle of J^T W J only (21 of 36 products), in double: the sums run over thousands of terms.
   double h[21] = {0}, g[6] = {0};
-  const std::vector<Eigen::Vector3f>& pts = sourcePoints(src);
-  for (std::size_t i = 0; i < pts.size(); i += stride) {
-    const Eigen::Vector3f pt = R * pts[i] + t;
+  for (std::size_t i = 0; i < src.samples.size(); i += stride) {
+    const Eigen::Vector3f pt = R * src.samples[i] + t;
     Eigen::Vector3f q = Eigen::Vector3f::Zero(), n = Eigen::Vector3f::Zero();
     // The gate never closes below the sensor's own noise at that depth (far points are noisier).
     const float gate = std::max(gate_m, 6.0f * s1 * pt.z() * pt.z());
@@ -261,8 +257,7 @@ RefineResult statistics(const ScanView& src, const Pose& T, const Accumulated& a
   r.inliers = acc.inliers;
   r.rmse_m = acc.inliers ? std::sqrt(acc.sse / acc.inliers) : 0.0;
   r.inlier_fraction = acc.candidates ? static_cast<double>(acc.inliers) / acc.candidates : 0.0;
-  const std::size_t n = sourcePoints(src).size();
-  r.overlap_fraction = n == 0 ? 0.0 : static_cast<double>(acc.overlapping) / n;
+  r.overlap_fraction = src.samples.empty() ? 0.0 : static_cast<double>(acc.overlapping) / src.samples.size();
   r.hessian = acc.H;
   return r;
 }

@@ -91,17 +91,8 @@ TEST_CASE("identical consecutive frames give the same pose and plane", "[robustn
   const FrameResult a = run.feed(1);
   const FrameResult b = run.feed(1);
   REQUIRE(b.status == FrameStatus::Ok);
-  // The second frame starts from the first one's pose, not from the odometry, and ICP stops at a step under
-  // 0.1 mm. Across the wall's normal, which moves the plane, that leaves less than 0.1 mm. Along the wall,
-  // held only by the tubes' flanks and the wall's edges, the fixed point converges slowly and the stop
-  // depends on the start: 0.33 mm on this frame, and the same optimum to 0.004 mm when ICP runs to 1e-5
-  // steps. 1 mm is under the mean pose error's double and far under the 5 mm an obstacle may be off.
-  const Eigen::Vector3d d = a.pose.translation() - b.pose.translation();
-  const Eigen::Vector3d n = (a.pose.linear() * a.plane.normal()).normalized();  // poses live in frame 0
-  CHECK(std::abs(d.dot(n)) < 1e-4);
-  CHECK((d - d.dot(n) * n).norm() < 1e-3);
+  REQUIRE((a.pose.translation() - b.pose.translation()).norm() < 1e-4);
   REQUIRE(planeAngle(a.plane, b.plane) < 1e-4);
-  REQUIRE(std::abs(a.plane.d() - b.plane.d()) < 1e-4);
 }
 
 TEST_CASE("NaN coordinates anywhere in a point are treated as no reading", "[robustness]") {

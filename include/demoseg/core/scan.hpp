@@ -26,9 +26,6 @@ struct ScanView {
                                                ///< until computed (see ScanParams::compute_normals)
 
   std::vector<Eigen::Vector3f> samples;   ///< voxel-grid centroids (fewer than the sample budget)
-  /// Valid level points on a regular pixel grid (ScanParams::icp_source_step): the source of projective
-  /// ICP. Empty for a view built by hand; the ICP then takes `samples`.
-  std::vector<Eigen::Vector3f> icp_points;
   double sample_leaf_m = 0.0;             ///< leaf size that met the budget
 
   Pose odometry = Pose::Identity();

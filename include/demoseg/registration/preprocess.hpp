@@ -19,11 +19,6 @@ struct ScanParams {
   double max_curvature = 0.08;     ///< lambda0 / sum(lambda): above this the window straddles an edge
   std::size_t max_samples = 9000;  ///< voxel sample budget (paper: fewer than 10k points)
   double initial_leaf_m = 0.01;    ///< voxel leaves form the ladder initial_leaf * 1.25^k; the first under budget
-  /// Projective ICP's source points: every n-th level pixel each way (~8.5k on a QVGA level). Pixels, not
-  /// the voxel samples: a voxel that straddles a crease (a tube's foot) has its centroid in mid-air, a few
-  /// mm off both surfaces, and those centroids pulled the registration 0.13-0.23 mm along the wall's normal
-  /// on four simulated walls (pixels: 0.02-0.05 mm, and a pose error of 0.43-0.58 mm instead of 0.72-1.07).
-  int icp_source_step = 3;
   /// Level normals are only needed where a frame serves as a registration target; a propagator that keeps
   /// one reference turns them off and calls ensureNormals() on the frames that become references.
   bool compute_normals = true;
