@@ -8,9 +8,13 @@
 #include <numeric>
 #include <utility>
 
+#include <Eigen/Geometry>
+
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <CGAL/Cartesian_converter.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Surface_mesh.h>
@@ -28,6 +32,25 @@ using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::size_t, K>;
 using Cb = CGAL::Triangulation_cell_base_with_info_3<std::size_t, K>;
 using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
 using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
+
+// A cell's alpha: the squared radius of its circumsphere. Delaunay cells are never flat (the orientation
+// predicate is exact), but a sliver between two sheets of lattice points can be so thin that the
+// determinant rounds to exactly zero in doubles. Epick's squared_radius then asserts (debug builds) or
+// returns inf/NaN, and a NaN breaks the sort below. Those few cells are redone in exact arithmetic.
+double squaredCircumradius(const Point& p, const Point& q, const Point& r, const Point& s) {
+  const Eigen::Vector3d P(p.x(), p.y(), p.z());
+  const Eigen::Vector3d a = Eigen::Vector3d(q.x(), q.y(), q.z()) - P, b = Eigen::Vector3d(r.x(), r.y(), r.z()) - P,
+                        c = Eigen::Vector3d(s.x(), s.y(), s.z()) - P;
+  const double den = a.dot(b.cross(c));
+  if (den != 0.0) {
+    const Eigen::Vector3d num = a.squaredNorm() * b.cross(c) + b.squaredNorm() * c.cross(a) + c.squaredNorm() * a.cross(b);
+    const double r2 = num.squaredNorm() / (4.0 * den * den);
+    if (std::isfinite(r2)) return r2;
+  }
+  using EK = CGAL::Exact_predicates_exact_constructions_kernel;
+  const CGAL::Cartesian_converter<K, EK> to_exact;
+  return CGAL::to_double(CGAL::squared_radius(to_exact(p), to_exact(q), to_exact(r), to_exact(s)));
+}
 
 // Union-find over Delaunay cells (path halving), for the optimal alpha.
 struct Components {
@@ -125,7 +148,7 @@ AlphaShapeResult alphaShapeVolume(const std::vector<Eigen::Vector3d>& points, st
   for (std::size_t k = 0; k < cells.size(); ++k) {
     const auto& c = cells[k];
     const Point &p0 = c->vertex(0)->point(), &p1 = c->vertex(1)->point(), &p2 = c->vertex(2)->point(), &p3 = c->vertex(3)->point();
-    r2[k] = CGAL::to_double(CGAL::squared_radius(p0, p1, p2, p3));
+    r2[k] = squaredCircumradius(p0, p1, p2, p3);
     vol[k] = std::abs(CGAL::to_double(CGAL::volume(p0, p1, p2, p3)));
   }
   // Optimal alpha (automatic mode): the smallest alpha whose cells form one facet-connected solid that

@@ -1,6 +1,11 @@
 // Hull volumes against exact geometry: lattices of points filling solids whose volumes are known in closed form.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <random>
+
+#include <Eigen/Geometry>
+
 #include "demoseg/change/hull_volume.hpp"
 #include "demoseg/core/error.hpp"
 
@@ -75,4 +80,40 @@ TEST_CASE("an alpha of 0 or less is rejected", "[change][hull][errors]") {
   const std::vector<Eigen::Vector3d> pts{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   CHECK_THROWS_AS(alphaShapeVolume(pts, 0.0), ParameterError);
   CHECK_THROWS_WITH(alphaShapeVolume(pts, -1.0), Catch::Contains("alpha") && Catch::Contains("> 0"));
+}
+
+TEST_CASE("slivers between lattice sheets, flat in doubles, get an exact alpha: no assertion, no NaN, the box's volume", "[change][hull]") {
+  // Two sheets of voxel centres in float (what the volumetric diff feeds the alpha shape), rotated and
+  // placed a metre or two from the camera. After centring, some Delaunay slivers between the sheets have a
+  // determinant that rounds to exactly 0 in doubles: Epick's squared_radius asserted on those (8 of these
+  // 1000 sets, trials 34, 146, 320, ...), which a debug or sanitizer build turned into an exception in the closed loop.
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int checked = 0;
+  for (int trial = 0; trial < 1000; ++trial) {
+    const Eigen::Matrix3f R =
+        Eigen::AngleAxisf(3.14f * u(rng), Eigen::Vector3f(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    const Eigen::Vector3f at(2.0f * u(rng), 2.0f * u(rng), 1.5f + u(rng));
+    const float s = 0.01f;
+    const int n = 4 + static_cast<int>(rng() % 12), m = 4 + static_cast<int>(rng() % 12);
+    const int gap = 1 + static_cast<int>(rng() % 3);
+    std::vector<Eigen::Vector3d> pts;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < m; ++j)
+        for (int k = 0; k < 2; ++k) {
+          const Eigen::Vector3f p(i * s, j * s, k * gap * s);
+          pts.push_back((R * p + at).cast<double>());
+        }
+    const double box = (n - 1) * s * (m - 1) * s * gap * s;
+    INFO("trial " << trial << ": " << n << " x " << m << " x 2 sheets, " << gap << " steps apart");
+    AlphaShapeResult a, big;
+    REQUIRE_NOTHROW(a = alphaShapeVolume(pts, std::nullopt));
+    REQUIRE_NOTHROW(big = alphaShapeVolume(pts, 1.0));
+    // float coordinates 2 m out carry ~1e-7 m of rounding on 1 cm features: 1e-3 of the volume is generous.
+    REQUIRE(big.volume_m3 == Approx(box).epsilon(1e-3));
+    REQUIRE(std::isfinite(a.optimal_alpha_m2));
+    REQUIRE(a.volume_m3 <= big.volume_m3 * (1 + 1e-9));
+    ++checked;
+  }
+  CHECK(checked == 1000);
 }
