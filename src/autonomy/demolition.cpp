@@ -1212,10 +1212,22 @@ struct DemolitionLoop::Impl {
           }
           const double cpu1 = threadCpuMs();
           const Pose T_before_after = before.T_model_cam.inverse() * last.T_model_cam;
+          change::Scan scan_before = scanOf(before.snap.depth, before.snap.camera, Pose::Identity());
+          Plane wall_before = plane0.transformed(before.T_model_cam.inverse());
+          // A dead-reckoned pose is off by millimetres along the wall's normal (5-6 mm on the mock-up's
+          // wall end), and the diff judges every reading against this plane: pushes there measured 7-13 %
+          // short. The face around the push is intact and planar, so the plane is re-fitted to it.
+          if (before.dead_reckoned) {
+            if (const auto refit = refitFacePlane(scan_before.points, wall_before)) {
+              s.plane_refit = true;
+              s.plane_refit_angle_deg = planeAngle(*refit, wall_before) * 180.0 / M_PI;
+              const Eigen::Vector3d at = before.T_model_cam.inverse() * chosen.point;  // the contact, before camera
+              s.plane_refit_offset_mm = 1e3 * (refit->signedDistance(at) - wall_before.signedDistance(at));
+              wall_before = *refit;
+            }
+          }
           const change::DiffResult diff =
-              detector.run(scanOf(before.snap.depth, before.snap.camera, Pose::Identity()),
-                           scanOf(last.snap.depth, last.snap.camera, T_before_after),
-                           plane0.transformed(before.T_model_cam.inverse()));
+              detector.run(scan_before, scanOf(last.snap.depth, last.snap.camera, T_before_after), wall_before);
           const change::StepProgress sp = tracker->addStep(diff, before.T_model_cam);
           s.measured_area_m2 = diff.area_m2;
           if (diff.area_m2 < p.failed_push_fraction * brick_face) failed.emplace_back(chosen.along_m, chosen.height_m);

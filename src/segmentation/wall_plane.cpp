@@ -96,6 +96,36 @@ Plane fitPlanePca(const std::vector<Eigen::Vector3d>& pts, double* rms) {
   return Plane(n, -n.dot(mean)).orientedToward(Eigen::Vector3d::Zero());
 }
 
+std::optional<Plane> refitFacePlane(const std::vector<Eigen::Vector3f>& points, const Plane& predicted,
+                                    const FaceRefitParams& params, const DepthNoiseModel& noise) {
+  if (!(params.search_band_m > 0 && params.min_band_m > 0 && params.max_angle_deg > 0 && params.max_offset_m > 0))
+    throw ParameterError("refitFacePlane: search_band_m, min_band_m, max_angle_deg and max_offset_m must be > 0");
+  Plane plane = predicted;
+  std::vector<Eigen::Vector3d> in;
+  // Shrinking bands: a tube standing on the face enters the first one with its flanks, which tilt the
+  // first fit a little; the next, narrower bands around that fit leave only the face.
+  for (const double scale : {1.0, 1.0 / 3.0, 0.0}) {
+    in.clear();
+    for (const auto& q : points) {
+      if (!ScanView::valid(q)) continue;
+      const Eigen::Vector3d p = q.cast<double>();
+      const double b = scale > 0 ? scale * params.search_band_m : std::max(params.min_band_m, 3.0 * noise.sigma(p.z()));
+      if (std::abs(plane.signedDistance(p)) <= b) in.push_back(p);
+    }
+    if (in.size() < std::max<std::size_t>(params.min_points, 3)) return std::nullopt;
+    Plane fit = fitPlanePca(in);
+    if (fit.normal().dot(predicted.normal()) < 0) fit = Plane(-fit.normal(), -fit.d());
+    plane = fit;
+  }
+  const double angle_deg = planeAngle(plane, predicted) * 180.0 / M_PI;
+  // The offset where it matters: at the face's points, not at the sensor's origin.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& p : in) centre += p;
+  centre /= static_cast<double>(in.size());
+  if (angle_deg > params.max_angle_deg || std::abs(predicted.signedDistance(centre)) > params.max_offset_m) return std::nullopt;
+  return plane;
+}
+
 namespace {
 
 double band(const WallPlaneParams& p, const DepthNoiseModel& noise, double z) {

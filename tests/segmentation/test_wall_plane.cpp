@@ -52,3 +52,45 @@ TEST_CASE("a first frame with no dominant plane is a clear error", "[wall][bad-i
   ScanView empty = prepareScan(pcl::PointCloud<pcl::PointXYZ>(640, 480, pcl::PointXYZ(NAN, NAN, NAN)), cam);
   REQUIRE_THROWS_AS(detectWallPlane(empty), DataError);
 }
+
+TEST_CASE("a predicted plane 6 mm and 0.3 deg off is re-fitted to an excavated face, not to its hole, tube or background", "[wall]") {
+  // A face 0.7 m away, turned 10 deg, with a brick-sized hole whose floor is 3.5 cm behind it, a 2 cm tube
+  // standing on it and a room wall 2 m back: what a dead-reckoned plane meets late in a demolition.
+  const Eigen::Vector3d n = (Eigen::AngleAxisd(10 * M_PI / 180, Eigen::Vector3d::UnitY()) * Eigen::Vector3d(0, 0, -1)).normalized();
+  const Plane face(n, 0.7);
+  const double hx0 = -0.10, hx1 = 0.05, hy0 = -0.05, hy1 = 0.10;  // the hole, by the hit point's x and y
+  test::UnitScene s;
+  s.planes.push_back({face, -0.35, hx0, -0.25, 0.25});
+  s.planes.push_back({face, hx1, 0.35, -0.25, 0.25});
+  s.planes.push_back({face, hx0, hx1, -0.25, hy0});
+  s.planes.push_back({face, hx0, hx1, hy1, 0.25});
+  s.planes.push_back({Plane(n, 0.735), hx0, hx1, hy0, hy1});  // the hole's floor
+  s.planes.push_back({Plane(Eigen::Vector3d(0, 0, -1), 2.0)});
+  const Eigen::Vector3d foot = face.project(Eigen::Vector3d(0.2, 0, 0.7));
+  s.cylinders.push_back({foot + 0.02 * n, Eigen::Vector3d::UnitY(), 0.02, 0.5});
+  const auto cam = test::kinect();
+  const auto cloud = s.render(cam, 3);
+  std::vector<Eigen::Vector3f> pts;
+  for (const auto& p : cloud) pts.emplace_back(p.x, p.y, p.z);
+
+  const Eigen::Vector3d centre = face.project(Eigen::Vector3d(0, 0, 0.7));
+  const Pose off = Eigen::Translation3d(0.006 * n) * Eigen::AngleAxisd(0.3 * M_PI / 180, Eigen::Vector3d::UnitX());
+  const Plane predicted = face.transformed(off);
+  REQUIRE(std::abs(predicted.signedDistance(centre)) > 0.005);
+  const auto refit = refitFacePlane(pts, predicted);
+  REQUIRE(refit);
+  // ~150k face readings with sigma(0.7 m) ~ 1 mm fix the plane to micrometres; what could move it is what
+  // the 4 mm final band lets in: the tube's grazing flanks by its foot, a sliver. 0.2 mm and 0.02 deg are a
+  // thirtieth of the prediction's error and under the registration's own (docs/segmentation.md).
+  CHECK(std::abs(refit->signedDistance(centre)) < 2e-4);
+  CHECK(planeAngle(*refit, face) * 180 / M_PI < 0.02);
+  CHECK(refit->normal().dot(predicted.normal()) > 0);  // the prediction's orientation
+
+  // A prediction beyond the search band finds no face (the hole floor and the tube do not stand in for it).
+  CHECK_FALSE(refitFacePlane(pts, face.transformed(Pose(Eigen::Translation3d(0.05 * n)))));
+  // Too few points: none.
+  CHECK_FALSE(refitFacePlane(std::vector<Eigen::Vector3f>(100, Eigen::Vector3f(0, 0, 0.7)), predicted));
+  FaceRefitParams bad;
+  bad.min_band_m = 0;
+  CHECK_THROWS_WITH(refitFacePlane(pts, predicted, bad), Catch::Contains("min_band_m"));
+}

@@ -172,6 +172,10 @@ struct StepLog {
   bool collision = false;
   std::string collision_what;
   double measured_area_m2 = 0;
+  /// The diff's wall plane was re-fitted to the intact face (a dead-reckoned pose; refitFacePlane): by how
+  /// much it moved at the contact and turned.
+  bool plane_refit = false;
+  double plane_refit_offset_mm = 0, plane_refit_angle_deg = 0;
   double progress = 0;                    ///< estimated, 0..1
   std::optional<PushTruth> truth;
   std::optional<double> true_progress;

@@ -6,6 +6,7 @@
 // the central part of the image wins; planes seen nearly edge-on are never the target.
 #include <cstdint>
 #include <string>
+#include <optional>
 #include <vector>
 
 #include "demoseg/core/noise.hpp"
@@ -74,6 +75,26 @@ WallPlaneResult detectWallPlane(const ScanView& view, const WallPlaneParams& par
 
 /// Least-squares plane (PCA) through points, oriented toward the origin (the camera).
 Plane fitPlanePca(const std::vector<Eigen::Vector3d>& points, double* rms = nullptr);
+
+/// Re-fitting a predicted plane to the intact face it should lie on (refitFacePlane).
+struct FaceRefitParams {
+  /// The first band around the prediction: wider than the prediction's error (odometry drifts 1.5-2 cm
+  /// over ten relocations), narrower than a brick's depth, so that holes and the background stay out.
+  double search_band_m = 0.025;
+  double min_band_m = 0.004;         ///< the final band is max(this, 3 sigma(z)) (the sensor's quantization)
+  std::size_t min_points = 500;      ///< in the final band (of the points given)
+  double max_angle_deg = 3.0;        ///< a larger correction is not this face: no refit
+  double max_offset_m = 0.03;
+};
+
+/// A predicted plane (from a dead-reckoned pose, say) re-fitted by least squares to the points near it, in
+/// shrinking bands (search band, a third of it, then the noise band): the intact face of an excavated wall
+/// is still planar, and a pose off by millimetres along the normal moves every depth comparison against
+/// it. Holes, the background and most of a tube lie outside the bands. The result keeps the prediction's
+/// orientation. Points and plane are in the sensor frame (z is the depth that sets sigma). Empty when the final band has fewer than min_points or the correction exceeds the
+/// limits. Invalid (non-finite) points are skipped.
+std::optional<Plane> refitFacePlane(const std::vector<Eigen::Vector3f>& points, const Plane& predicted,
+                                    const FaceRefitParams& params = {}, const DepthNoiseModel& noise = {});
 
 /// Convex hull (Andrew's monotone chain), counter-clockwise.
 std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> pts);
