@@ -274,6 +274,13 @@ void finalizeCounted(ScanView& view, const ScanParams& params, std::size_t valid
   view.level_points.resize(static_cast<std::size_t>(lw) * lh);
   for (int v = 0; v < lh; ++v)
     for (int u = 0; u < lw; ++u) view.level_points[static_cast<std::size_t>(v) * lw + u] = view.points[static_cast<std::size_t>(v * s) * W + u * s];
+  view.icp_points.clear();
+  const int step = params.icp_source_step;
+  for (int v = step / 2; v < lh; v += step)
+    for (int u = step / 2; u < lw; u += step) {
+      const Eigen::Vector3f& p = view.level_points[static_cast<std::size_t>(v) * lw + u];
+      if (ScanView::valid(p)) view.icp_points.push_back(p);
+    }
   view.level_normals.clear();
   if (params.compute_normals) computeNormals(view, params);
   sampleVoxels(view, params);
@@ -281,6 +288,7 @@ void finalizeCounted(ScanView& view, const ScanParams& params, std::size_t valid
 
 void checkScanParams(const ScanParams& params) {
   if (params.level_scale < 1) throw ParameterError("ScanParams: level_scale must be >= 1");
+  if (params.icp_source_step < 1) throw ParameterError("ScanParams: icp_source_step must be >= 1");
   if (params.threads < 1) throw ParameterError("ScanParams: threads must be >= 1");
 }
 }  // namespace

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include "builtin.hpp"
@@ -110,8 +111,8 @@ struct Accumulated {
   std::size_t inliers = 0, projectable = 0, overlapping = 0, candidates = 0;
 };
 
-Accumulated accumulate(const ScanView& src, const PackedTarget& tgt, const Pose& T, const RegistrationParams& p,
-                       float gate_m, std::size_t stride = 1) {
+Accumulated accumulate(const std::vector<Eigen::Vector3f>& pts, const PackedTarget& tgt, const Pose& T,
+                       const RegistrationParams& p, float gate_m, std::size_t stride = 1) {
   Accumulated acc;
   const Eigen::Matrix3f R = T.linear().cast<float>();
   const Eigen::Vector3f t = T.translation().cast<float>();
@@ -119,8 +120,8 @@ Accumulated accumulate(const ScanView& src, const PackedTarget& tgt, const Pose&
   const float k_sigma = static_cast<float>(p.robust_k_sigma);
   // The upper triangle of J^T W J only (21 of 36 products), in double: the sums run over thousands of terms.
   double h[21] = {0}, g[6] = {0};
-  for (std::size_t i = 0; i < src.samples.size(); i += stride) {
-    const Eigen::Vector3f pt = R * src.samples[i] + t;
+  for (std::size_t i = 0; i < pts.size(); i += stride) {
+    const Eigen::Vector3f pt = R * pts[i] + t;
     Eigen::Vector3f q = Eigen::Vector3f::Zero(), n = Eigen::Vector3f::Zero();
     // The gate never closes below the sensor's own noise at that depth (far points are noisier).
     const float gate = std::max(gate_m, 6.0f * s1 * pt.z() * pt.z());
@@ -182,7 +183,7 @@ class ProjectiveIcp final : public Refiner {
     for (; it < p_.icp_max_iterations; ++it) {
       // While the gate is still wide the steps are coarse: every third sample estimates them as well.
       const std::size_t stride = gate > p_.icp_min_correspondence_m ? 3 : 1;
-      Accumulated acc = accumulate(src, target_, T, p_, static_cast<float>(gate), stride);
+      Accumulated acc = accumulate(src.samples, target_, T, p_, static_cast<float>(gate), stride);
       if (acc.inliers < 6 && !prior) {
         res.message = "too few correspondences (" + std::to_string(acc.inliers) + ")";
         break;
@@ -218,6 +219,7 @@ class ProjectiveIcp final : public Refiner {
       }
       gate = std::max(p_.icp_min_correspondence_m, gate * 0.6);
     }
+    if (converged && !src.icp_points.empty()) T = surfaceCorrection(src.icp_points, T);
     // Converged, the last pass was already the evaluation at the final gate, one step (under the convergence
     // thresholds, 0.1 mm and 1e-4 rad) before T: its inlier and overlap counts are those of T for every
     // purpose they serve, and a separate pass would cost one more iteration per frame.
@@ -232,6 +234,35 @@ class ProjectiveIcp final : public Refiner {
   }
 
  private:
+  // The voxel samples weigh every surface by its area, which is what holds the slide along the wall (the
+  // tubes' oblique flanks), but a sample that straddles a crease sits in mid-air and pulls the pose along the
+  // wall's normal. Surface readings have no such bias. So the pose is corrected on the readings, in the three
+  // directions their normal equations observe best only (for a wall: the translation along its normal and
+  // the two tilts), and the other three stay where the samples put them. Rotations are scaled by the
+  // readings' mean depth, so that both kinds of step are compared in metres at the surface.
+  Pose surfaceCorrection(const std::vector<Eigen::Vector3f>& pts, Pose T) const {
+    for (int k = 0; k < 2; ++k) {
+      const Accumulated acc = accumulate(pts, target_, T, p_, static_cast<float>(p_.icp_min_correspondence_m));
+      if (acc.inliers < 100) return T;
+      double z = 0;
+      for (std::size_t i = 0; i < pts.size(); i += 16) z += pts[i].z();
+      const double L = std::max(0.1, z / static_cast<double>((pts.size() + 15) / 16));
+      Vector6d d;
+      d << 1, 1, 1, L, L, L;
+      const Matrix6d Hs = d.cwiseInverse().asDiagonal() * acc.H * d.cwiseInverse().asDiagonal();
+      const Vector6d gs = d.cwiseInverse().asDiagonal() * acc.g;
+      Eigen::SelfAdjointEigenSolver<Matrix6d> es(Hs);
+      const Eigen::Matrix<double, 6, 3> U = es.eigenvectors().rightCols<3>();  // eigenvalues ascend
+      const Eigen::Matrix3d Hr = U.transpose() * Hs * U;
+      const Vector6d y = -U * Hr.ldlt().solve(U.transpose() * gs);
+      const Vector6d xi = d.cwiseInverse().asDiagonal() * y;
+      if (!xi.allFinite()) return T;
+      T = applyLeft(xi, T);
+      if (xi.head<3>().norm() < 1e-5 && xi.tail<3>().norm() < 1e-5) break;
+    }
+    return T;
+  }
+
   RegistrationParams p_;
   PackedTarget target_;
 };
@@ -248,7 +279,7 @@ RefineResult evaluateAlignment(const ScanView& src, const ScanView& tgt, const P
 namespace {
 RefineResult evaluate(const ScanView& src, const PackedTarget& tgt, const Pose& T, const RegistrationParams& p,
                       double gate_m) {
-  return statistics(src, T, accumulate(src, tgt, T, p, static_cast<float>(gate_m)));
+  return statistics(src, T, accumulate(src.samples, tgt, T, p, static_cast<float>(gate_m)));
 }
 
 RefineResult statistics(const ScanView& src, const Pose& T, const Accumulated& acc) {

@@ -26,6 +26,10 @@ struct ScanView {
                                                ///< until computed (see ScanParams::compute_normals)
 
   std::vector<Eigen::Vector3f> samples;   ///< voxel-grid centroids (fewer than the sample budget)
+  /// Valid level points on a regular pixel grid (ScanParams::icp_source_step): readings on the surface,
+  /// which projective ICP uses to correct the directions the wall itself fixes (see ProjectiveIcp). Empty
+  /// for a view built by hand; the ICP then skips that correction.
+  std::vector<Eigen::Vector3f> icp_points;
   double sample_leaf_m = 0.0;             ///< leaf size that met the budget
 
   Pose odometry = Pose::Identity();

@@ -19,6 +19,12 @@ struct ScanParams {
   double max_curvature = 0.08;     ///< lambda0 / sum(lambda): above this the window straddles an edge
   std::size_t max_samples = 9000;  ///< voxel sample budget (paper: fewer than 10k points)
   double initial_leaf_m = 0.01;    ///< voxel leaves form the ladder initial_leaf * 1.25^k; the first under budget
+  /// Projective ICP's surface readings: every n-th level pixel each way (~7.6k on a QVGA level). The ICP
+  /// runs on the voxel samples, which weigh surfaces by area (the tubes' oblique flanks hold the slide along
+  /// the wall), and then corrects the three best-observed directions (the wall's normal and its two tilts)
+  /// on these readings: a voxel that straddles a crease (a tube's foot) has its centroid in mid-air, a few mm
+  /// off both surfaces, and those centroids pulled the registration ~0.2 mm along the wall's normal.
+  int icp_source_step = 3;
   /// Level normals are only needed where a frame serves as a registration target; a propagator that keeps
   /// one reference turns them off and calls ensureNormals() on the frames that become references.
   bool compute_normals = true;
