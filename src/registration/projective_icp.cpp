@@ -242,7 +242,7 @@ class ProjectiveIcp final : public Refiner {
   // readings' mean depth, so that both kinds of step are compared in metres at the surface.
   Pose surfaceCorrection(const std::vector<Eigen::Vector3f>& pts, Pose T) const {
     for (int k = 0; k < 2; ++k) {
-      const Accumulated acc = accumulate(pts, target_, T, p_, static_cast<float>(p_.icp_min_correspondence_m), 2);
+      const Accumulated acc = accumulate(pts, target_, T, p_, static_cast<float>(p_.icp_min_correspondence_m));
       if (acc.inliers < 100) return T;
       double z = 0;
       for (std::size_t i = 0; i < pts.size(); i += 16) z += pts[i].z();
