@@ -241,21 +241,22 @@ class ProjectiveIcp final : public Refiner {
   // the two tilts), and the other three stay where the samples put them. Rotations are scaled by the
   // readings' mean depth, so that both kinds of step are compared in metres at the surface.
   Pose surfaceCorrection(const std::vector<Eigen::Vector3f>& pts, Pose T) const {
+    double z = 0;  // the source's own depths: the scale does not change with the pose
+    for (std::size_t i = 0; i < pts.size(); i += 16) z += pts[i].z();
+    const double L = std::max(0.1, z / static_cast<double>((pts.size() + 15) / 16));
+    Vector6d d_inv;
+    d_inv << 1, 1, 1, 1 / L, 1 / L, 1 / L;
+    const auto D_inv = d_inv.asDiagonal();
     for (int k = 0; k < 2; ++k) {
       const Accumulated acc = accumulate(pts, target_, T, p_, static_cast<float>(p_.icp_min_correspondence_m));
       if (acc.inliers < 100) return T;
-      double z = 0;
-      for (std::size_t i = 0; i < pts.size(); i += 16) z += pts[i].z();
-      const double L = std::max(0.1, z / static_cast<double>((pts.size() + 15) / 16));
-      Vector6d d;
-      d << 1, 1, 1, L, L, L;
-      const Matrix6d Hs = d.cwiseInverse().asDiagonal() * acc.H * d.cwiseInverse().asDiagonal();
-      const Vector6d gs = d.cwiseInverse().asDiagonal() * acc.g;
+      const Matrix6d Hs = D_inv * acc.H * D_inv;
+      const Vector6d gs = D_inv * acc.g;
       Eigen::SelfAdjointEigenSolver<Matrix6d> es(Hs);
       const Eigen::Matrix<double, 6, 3> U = es.eigenvectors().rightCols<3>();  // eigenvalues ascend
       const Eigen::Matrix3d Hr = U.transpose() * Hs * U;
       const Vector6d y = -U * Hr.ldlt().solve(U.transpose() * gs);
-      const Vector6d xi = d.cwiseInverse().asDiagonal() * y;
+      const Vector6d xi = D_inv * y;
       if (!xi.allFinite()) return T;
       T = applyLeft(xi, T);
       if (xi.head<3>().norm() < 1e-5 && xi.tail<3>().norm() < 1e-5) break;

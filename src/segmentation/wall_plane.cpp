@@ -96,6 +96,20 @@ Plane fitPlanePca(const std::vector<Eigen::Vector3d>& pts, double* rms) {
   return Plane(n, -n.dot(mean)).orientedToward(Eigen::Vector3d::Zero());
 }
 
+namespace {
+// The valid points strictly within band(z) of `plane`, as doubles: the input of every band fit here.
+template <class Band>
+void pointsInBand(const std::vector<Eigen::Vector3f>& points, const Plane& plane, const Band& band,
+                  std::vector<Eigen::Vector3d>& in) {
+  in.clear();
+  for (const auto& x : points) {
+    if (!ScanView::valid(x)) continue;
+    const Eigen::Vector3d q = x.cast<double>();
+    if (std::abs(plane.signedDistance(q)) < band(q.z())) in.push_back(q);
+  }
+}
+}  // namespace
+
 std::optional<Plane> refitFacePlane(const std::vector<Eigen::Vector3f>& points, const Plane& predicted,
                                     const FaceRefitParams& params, const DepthNoiseModel& noise) {
   if (!(params.search_band_m > 0 && params.min_band_m > 0 && params.max_angle_deg > 0 && params.max_offset_m > 0))
@@ -105,13 +119,9 @@ std::optional<Plane> refitFacePlane(const std::vector<Eigen::Vector3f>& points, 
   // Shrinking bands: a tube standing on the face enters the first one with its flanks, which tilt the
   // first fit a little; the next, narrower bands around that fit leave only the face.
   for (const double scale : {1.0, 1.0 / 3.0, 0.0}) {
-    in.clear();
-    for (const auto& q : points) {
-      if (!ScanView::valid(q)) continue;
-      const Eigen::Vector3d p = q.cast<double>();
-      const double b = scale > 0 ? scale * params.search_band_m : std::max(params.min_band_m, 3.0 * noise.sigma(p.z()));
-      if (std::abs(plane.signedDistance(p)) <= b) in.push_back(p);
-    }
+    pointsInBand(points, plane, [&](double z) {
+      return scale > 0 ? scale * params.search_band_m : std::max(params.min_band_m, 3.0 * noise.sigma(z));
+    }, in);
     if (in.size() < std::max<std::size_t>(params.min_points, 3)) return std::nullopt;
     Plane fit = fitPlanePca(in);
     if (fit.normal().dot(predicted.normal()) < 0) fit = Plane(-fit.normal(), -fit.d());
@@ -267,19 +277,13 @@ WallPlaneResult detectWallPlane(const ScanView& view, const WallPlaneParams& p, 
   // and tube points, and its centroid stands a few millimetres in front of the wall, inside the band. On
   // seven simulated walls the sample fit stood 0.22-0.25 mm in front of the true plane (0.01-0.045 deg off);
   // the pixel fit stands 0.002-0.023 mm off (0.007-0.011 deg). The samples still give the wall's region.
-  const auto in_band = [&](const Plane& pl, const Eigen::Vector3d& q) {
-    return std::abs(pl.signedDistance(q)) < std::max(p.refine_floor_m, p.refine_k_sigma * noise.sigma(q.z()));
-  };
+  const auto band_at = [&](double z) { return std::max(p.refine_floor_m, p.refine_k_sigma * noise.sigma(z)); };
+  const auto in_band = [&](const Plane& pl, const Eigen::Vector3d& q) { return std::abs(pl.signedDistance(q)) < band_at(q.z()); };
   Plane plane = found[chosen].plane;
   std::vector<Eigen::Vector3d> px;
   px.reserve(view.level_points.size());
   for (int round = 0; round < 3; ++round) {
-    px.clear();
-    for (const auto& x : view.level_points) {
-      if (!ScanView::valid(x)) continue;
-      const Eigen::Vector3d q = x.cast<double>();
-      if (in_band(plane, q)) px.push_back(q);
-    }
+    pointsInBand(view.level_points, plane, band_at, px);
     if (px.size() < 3) break;
     plane = fitPlanePca(px, &result.rms_m);
   }
