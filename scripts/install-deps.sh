@@ -19,6 +19,9 @@ packages=(
   libroscpp-dev libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev libvisualization-msgs-dev
   libtf2-ros-dev libtf2-msgs-dev librosbag-dev libpcl-conversions-dev python3-rosmaster
   python3-genmsg python3-gencpp  # demoseg::youbot generates brics_actuator's messages (not in Debian) with gencpp
+  # --- `demoseg serve` (issue 8, docs/serve.md): the embedded HTTP server, npm for three.js, and the headless
+  # browser its test renders the page in.
+  libcpp-httplib-dev chromium
 )
 
 missing=()
@@ -28,8 +31,29 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# three.js for the page of `demoseg serve`, and ws for its headless-browser test (tests/serve), from npm at the
+# versions web/package-lock.json pins (npm is the only other registry we have); never fetched at build or run
+# time.
+web_deps() {
+  local here; here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  if [ -f "$here/web/node_modules/three/build/three.module.js" ] && [ -f "$here/web/node_modules/ws/package.json" ] &&
+     grep -q "\"version\": \"$(sed -n 's/.*"three": "\(.*\)".*/\1/p' "$here/web/package.json")\"" \
+       "$here/web/node_modules/three/package.json"; then
+    echo "install-deps: web/node_modules/three is installed"
+    return 0
+  fi
+  if ! command -v npm >/dev/null 2>&1; then
+    # Not fatal: everything else builds and tests; the serve test then skips and says why.
+    echo "install-deps: warning: no npm here: web/node_modules/three not installed, \`demoseg serve\` has no page" >&2
+    return 0
+  fi
+  echo "install-deps: npm ci in web/ (three.js)"
+  (cd "$here/web" && npm ci --no-audit --no-fund --loglevel=error)
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages already installed"
+  web_deps
   exit 0
 fi
 
@@ -44,4 +68,5 @@ echo "install-deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 "${sudo_cmd[@]}" apt-get update -qq
 "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+web_deps
 echo "install-deps: done"

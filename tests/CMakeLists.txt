@@ -27,6 +27,11 @@ foreach(module registration segmentation change eval planning robot hri sim io_p
     add_subdirectory(${module})
   endif()
 endforeach()
+if(DEMOSEG_HAVE_SERVE)
+  add_subdirectory(serve)  # demoseg serve: HTTP contract and the page in headless chromium
+else()
+  message(STATUS "demoseg: skipping tests/serve (demoseg serve is not built: no cpp-httplib)")
+endif()
 if(TARGET demoseg::kinect)
   add_subdirectory(kinect)  # the optional Kinect adapter and its fakenect replays
 endif()

@@ -901,6 +901,43 @@ struct DemolitionLoop::Impl {
   }
 
   // ---- front view --------------------------------------------------------------------------------------
+  // A reading `q` (model frame) behind the face, seen where the survey saw wall: the ray crosses the face
+  // inside a region a push removed.
+  bool seenThroughDemolished(const Frame& f, const Eigen::Vector3d& q) const {
+    if (wf.front(q) >= -p.wall_band_m) return false;
+    const Eigen::Vector3d C = f.T_model_cam.translation();
+    const Eigen::Vector3d x = C + (q - C) * (wf.front(C) / (wf.front(C) - wf.front(q)));
+    const WallMap::Cell* was = survey_map.at(wf.along(x), wf.height(x));
+    return was && was->stamp >= 0 && was->wall > was->hole;
+  }
+
+  // The world model for the 3D page (SceneSnapshot).
+  SceneSnapshot scene(const Frame& f, const ContactCheck* pushed) const {
+    SceneSnapshot s;
+    const CameraIntrinsics& c = f.snap.camera;
+    s.labelled = !f.result.labels.empty() && f.result.status != FrameStatus::Lost;
+    constexpr int kStride = 4;
+    for (int v = 0; v < f.snap.depth.height; v += kStride) {
+      for (int u = 0; u < f.snap.depth.width; u += kStride) {
+        if (f.snap.depth.at(u, v) == 0) continue;
+        const Eigen::Vector3d q = f.T_model_cam * pixelPoint(f.snap.depth, c, u, v);
+        std::uint8_t l = s.labelled ? f.result.labels.at(u, v) : std::uint8_t(kOther);
+        if (l == kNoReading) l = kOther;
+        if (l != kObstacle && seenThroughDemolished(f, q)) l = SceneSnapshot::kDemolished;
+        s.points.push_back(q.cast<float>());
+        s.labels.push_back(l);
+      }
+    }
+    s.wall = {wf.point(wall_left_m, 0), wf.point(wall_right_m, 0), wf.point(wall_right_m, wall_top_m),
+              wf.point(wall_left_m, wall_top_m)};
+    s.wall_normal = wf.n;
+    s.tubes = tubes;
+    s.designated = Designated{designated, no_go, waypoints, rejected_input};
+    s.camera = f.T_model_cam;
+    if (pushed) s.pushed = pushed->point;
+    return s;
+  }
+
   RgbImage view(const Frame& f, const std::vector<ContactCheck>& checked, const ContactCheck* pushed,
                 const std::string& banner) const {
     const CameraIntrinsics& c = f.snap.camera;
@@ -913,14 +950,7 @@ struct DemolitionLoop::Impl {
         const std::uint8_t l = labelled ? f.result.labels.at(u, v) : 0;
         if (l == kObstacle) io::blendPixel(img, u, v, {40, 200, 60}, 0.45);
         if (f.snap.depth.at(u, v) == 0) continue;
-        const Eigen::Vector3d q = f.T_model_cam * pixelPoint(f.snap.depth, c, u, v);
-        if (wf.front(q) >= -p.wall_band_m) continue;
-        // Seen through the wall: where the ray crosses the face tells whether that was the wall's extent.
-        const Eigen::Vector3d C = f.T_model_cam.translation();
-        const Eigen::Vector3d x = C + (q - C) * (wf.front(C) / (wf.front(C) - wf.front(q)));
-        const double a = wf.along(x), h = wf.height(x);
-        const WallMap::Cell* was = survey_map.at(a, h);
-        if (was && was->stamp >= 0 && was->wall > was->hole) {  // wall in the survey, a hole now
+        if (seenThroughDemolished(f, f.T_model_cam * pixelPoint(f.snap.depth, c, u, v))) {
           io::blendPixel(img, u, v, {230, 40, 40}, 0.45);  // demolished: the wall's extent seen through
         }
       }
@@ -1239,12 +1269,16 @@ struct DemolitionLoop::Impl {
             s.truth = truth->lastPush();
             s.true_progress = truth->trueProgress();
           }
-          if (views) s.view = view(last, checked, &chosen, bannerText(step, s.progress));
+          if (views) {
+            s.view = view(last, checked, &chosen, bannerText(step, s.progress));
+            s.scene = scene(last, &chosen);
+          }
           rep.progress = s.progress;
           ++step;
           ++pushed_this_pass;
           if (callback) callback(s);
           s.view = RgbImage();
+          s.scene = SceneSnapshot();  // a run keeps its clouds on disk, not in the report
           rep.steps.push_back(std::move(s));
         }
       }
@@ -1267,6 +1301,7 @@ struct DemolitionLoop::Impl {
       perceive(last, true, &why);
     }
     rep.final_view = view(last, {}, nullptr, bannerText(int(rep.steps.size()), rep.progress));
+    rep.final_scene = scene(last, nullptr);
     return rep;
   }
 };

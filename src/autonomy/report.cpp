@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -29,12 +30,91 @@ nlohmann::json pose2d(const Pose& T) {
   return {T.translation().x(), T.translation().z(), std::atan2(R(0, 2), R(2, 2))};
 }
 
+nlohmann::json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// Written next to its final name and renamed over it: a reader polling the folder (demoseg serve) sees the
+// old file or the new one, never a part.
+void writeAtomically(const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out.write(bytes.data(), std::streamsize(bytes.size()));
+    if (!out) throw OutputError(tmp + ": cannot write");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw OutputError(path + ": cannot rename " + tmp + " to it: " + ec.message());
+}
+
 std::string fmt(double v, int prec = 2) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*f", prec, v);
   return b;
 }
 }  // namespace
+
+void writeScene(const std::string& dir, const std::string& stem, const SceneSnapshot& sc, const StepLog* step,
+                double progress, std::optional<double> true_progress) {
+  if (sc.points.size() != sc.labels.size()) {
+    throw OutputError(dir + "/" + stem + ".pcd: " + std::to_string(sc.points.size()) + " points but " +
+                      std::to_string(sc.labels.size()) + " labels");
+  }
+  // Binary PCD 0.7 (PCL's and three.js's PCDLoader's format): 13 bytes a point.
+  const std::size_t n = sc.points.size();
+  std::string pcd = "# .PCD v0.7 - demoseg scene (model frame; label: 1 wall, 2 obstacle, 3 other, 4 demolished)\n"
+                    "VERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 1\nTYPE F F F U\nCOUNT 1 1 1 1\nWIDTH " +
+                    std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) +
+                    "\nDATA binary\n";
+  const std::size_t head = pcd.size();
+  pcd.resize(head + 13 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::memcpy(&pcd[head + 13 * i], sc.points[i].data(), 12);
+    pcd[head + 13 * i + 12] = char(sc.labels[i]);
+  }
+  writeAtomically(dir + "/" + stem + ".pcd", pcd);
+
+  nlohmann::json j;
+  j["cloud"] = stem + ".pcd";
+  j["points"] = n;
+  j["labelled"] = sc.labelled;
+  j["labels"] = {{"1", "wall"}, {"2", "obstacle"}, {"3", "other"}, {"4", "demolished"}};
+  j["frame"] = "model (the survey's camera: x right, y down, z forward), metres";
+  j["progress"] = progress;
+  j["true_progress"] = true_progress ? nlohmann::json(*true_progress) : nlohmann::json();
+  if (step) {
+    j["step"] = step->step;
+    j["subtask"] = step->subtask;
+    j["plan_status"] = step->plan_status;
+    j["frame_status"] = step->frame_status;
+    j["dead_reckoned"] = step->dead_reckoned;
+    j["collision"] = step->collision;
+    j["measured_area_m2"] = step->measured_area_m2;
+    j["contact"] = {{"point", vec3(step->contact.point)}, {"along_m", step->contact.along_m},
+                    {"height_m", step->contact.height_m}, {"tilt_deg", step->contact.tilt_deg}};
+  }
+  nlohmann::json wall = nlohmann::json::array();
+  for (const auto& c : sc.wall) wall.push_back(vec3(c));
+  j["wall"] = {{"corners", wall}, {"normal", vec3(sc.wall_normal)}};
+  nlohmann::json tubes = nlohmann::json::array();
+  for (const Cylinder& t : sc.tubes) {
+    tubes.push_back({{"point", vec3(t.point)}, {"direction", vec3(t.direction.normalized())}, {"radius", t.radius},
+                     {"length", t.length}});
+  }
+  j["tubes"] = tubes;
+  nlohmann::json dt = nlohmann::json::array(), ng = nlohmann::json::array(), wp = nlohmann::json::array();
+  for (const auto& c : sc.designated.tubes) dt.push_back({{"a", vec3(c.a)}, {"b", vec3(c.b)}, {"radius", c.radius}});
+  for (const auto& poly : sc.designated.no_go) {
+    nlohmann::json v = nlohmann::json::array();
+    for (const auto& q : poly) v.push_back(vec3(q));
+    ng.push_back(v);
+  }
+  for (const auto& q : sc.designated.waypoints) wp.push_back(vec3(q));
+  j["designated"] = {{"tubes", dt}, {"no_go", ng}, {"waypoints", wp}};
+  const auto tum = poseToTum(sc.camera);
+  j["camera_tum"] = tum;
+  j["pushed"] = sc.pushed ? vec3(*sc.pushed) : nlohmann::json();
+  writeAtomically(dir + "/" + stem + ".json", j.dump(1) + "\n");
+}
 
 DemolitionSummary summarize(const DemolitionReport& r, const GroundTruth* truth) {
   DemolitionSummary s;
@@ -189,7 +269,9 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"approach_true_error_deg", opt(s.approach_true_error_deg)},
                         {"relocate_true_error_max_m", opt(s.relocate_true_error_max_m)},
                         {"relocate_true_error_max_deg", opt(s.relocate_true_error_max_deg)}};
-  writeText("summary.json", sum.dump(1) + "\n");
+  // The end's 3D scene before summary.json: a page polling the folder takes summary.json for "finished".
+  if (!r.final_scene.points.empty()) writeScene(dir, "final", r.final_scene, nullptr, r.progress, r.true_progress);
+  writeAtomically(dir + "/summary.json", sum.dump(1) + "\n");
   // progress.png: estimated against true progress per step.
   io::Series est{"estimated", {}, {}, io::seriesColour(0)}, tru{"true", {}, {}, io::seriesColour(1), true};
   for (const StepLog& st : r.steps) {

@@ -32,5 +32,37 @@ if(TARGET demoseg::ros)
 else()
   target_sources(demoseg_tool PRIVATE demoseg/cmd_rosbag_off.cpp)
 endif()
+# `demoseg serve` (issue 8, docs/serve.md): cpp-httplib from Debian (header plus its shared library, whose
+# pkg-config flags must match the header's build: OpenSSL, zlib, brotli on). The page's files come from web/,
+# three.js from web/node_modules (npm ci, scripts/install-deps.sh), found at run time.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(HTTPLIB QUIET IMPORTED_TARGET GLOBAL cpp-httplib)
+endif()
+# tests/serve reads it
+set(DEMOSEG_HAVE_SERVE ${HTTPLIB_FOUND} CACHE INTERNAL "demoseg serve is built")
+if(HTTPLIB_FOUND)
+  target_sources(demoseg_tool PRIVATE demoseg/cmd_serve.cpp)
+  find_package(Threads REQUIRED)
+  target_link_libraries(demoseg_tool PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+  target_compile_definitions(demoseg_tool PRIVATE DEMOSEG_SOURCE_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
+  install(FILES ${PROJECT_SOURCE_DIR}/web/index.html ${PROJECT_SOURCE_DIR}/web/app.js ${PROJECT_SOURCE_DIR}/web/style.css
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/demoseg/web)
+  set(_three ${PROJECT_SOURCE_DIR}/web/node_modules/three)
+  if(EXISTS ${_three}/build/three.module.js)
+    install(FILES ${_three}/build/three.module.js ${_three}/build/three.core.js ${_three}/LICENSE
+            DESTINATION ${CMAKE_INSTALL_DATADIR}/demoseg/web/node_modules/three/build)
+    install(FILES ${_three}/examples/jsm/controls/OrbitControls.js
+            DESTINATION ${CMAKE_INSTALL_DATADIR}/demoseg/web/node_modules/three/examples/jsm/controls)
+    install(FILES ${_three}/examples/jsm/loaders/PCDLoader.js
+            DESTINATION ${CMAKE_INSTALL_DATADIR}/demoseg/web/node_modules/three/examples/jsm/loaders)
+  else()
+    message(STATUS "demoseg: web/node_modules/three is missing (npm ci in web/): `demoseg serve` will not find three.js "
+                   "until it is there")
+  endif()
+else()
+  target_sources(demoseg_tool PRIVATE demoseg/cmd_serve_off.cpp)
+  message(STATUS "demoseg: skipping `demoseg serve` (no cpp-httplib: install libcpp-httplib-dev)")
+endif()
 demoseg_set_warnings(demoseg_tool)
 install(TARGETS demoseg_tool EXPORT demosegTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

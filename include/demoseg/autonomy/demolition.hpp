@@ -8,6 +8,8 @@
 // parked, arm execution), so the same loop runs on the simulator (sim_robot.hpp) and, later, on a real robot.
 // It never reads ground truth: GroundTruth is an optional observer used only to log true figures beside the
 // measured ones. PCL, OMPL and the simulator stay out of this header.
+#include <array>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -156,6 +158,25 @@ struct ContactCheck {
   double tilt_deg = 0;
 };
 
+/// The world model at a step, for the remote supervisor's 3D page (`demoseg serve`, issue 8 item 6): model
+/// frame. The cloud is every 4th pixel of the snapshot (about 19k points at 640x480), because the page shows
+/// where things are, not the sensor's resolution, and a run folder keeps one per push.
+struct SceneSnapshot {
+  /// Label of a reading seen through a demolished region (where the survey saw wall): after the dataset's
+  /// codes (kNoReading .. kOther), so the page can colour what the pushes removed.
+  static constexpr std::uint8_t kDemolished = 4;
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> labels;  ///< per point: kWall, kObstacle, kOther, or kDemolished
+  bool labelled = false;             ///< false: the propagator lost this frame, every label is kOther
+  /// The wall's face: a rectangle (left foot, right foot, right top, left top) and its normal (toward the robot).
+  std::array<Eigen::Vector3d, 4> wall{};
+  Eigen::Vector3d wall_normal = Eigen::Vector3d::UnitZ();
+  std::vector<Cylinder> tubes;       ///< fitted at the survey
+  Designated designated;             ///< what the supervisor designated
+  Pose camera = Pose::Identity();    ///< the snapshot's camera in the model frame
+  std::optional<Eigen::Vector3d> pushed;  ///< the contact pushed at this step
+};
+
 struct StepLog {
   int step = 0;
   int subtask = 0;
@@ -180,6 +201,7 @@ struct StepLog {
   std::optional<PushTruth> truth;
   std::optional<double> true_progress;
   RgbImage view;                          ///< the augmented front view after the step (if requested)
+  SceneSnapshot scene;                    ///< the 3D world model after the step (if views were requested)
 };
 
 struct SubtaskLog {
@@ -216,6 +238,7 @@ struct DemolitionReport {
   Designated designated;                  ///< what the loop kept away from (model frame)
   std::vector<std::string> designation_rejected;  ///< per refused primitive: which, where, why
   RgbImage final_view;
+  SceneSnapshot final_scene;              ///< from the survey pose at the end
 };
 
 class DemolitionLoop {

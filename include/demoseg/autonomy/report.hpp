@@ -27,7 +27,16 @@ struct DemolitionSummary {
 /// `truth` may be null (then the truth fields stay -1).
 DemolitionSummary summarize(const DemolitionReport& report, const GroundTruth* truth);
 
-/// Writes log.json, summary.json, report.md, progress.png and final.png into `dir` (created if missing).
+/// The 3D page's files for one step (`demoseg serve`, issue 8 item 6, docs/serve.md): `dir/STEM.pcd`
+/// (binary PCD, fields x y z label, model frame) and `dir/STEM.json` (the step's figures when `step` is given,
+/// the wall's face, the fitted tubes, the designated primitives, the camera). The loop writes them as each
+/// push is verified, so a page shows the run live. Each goes to a temporary name and is renamed, the JSON
+/// last, so a reader that sees the JSON sees the whole step. Throws OutputError naming the file.
+void writeScene(const std::string& dir, const std::string& stem, const SceneSnapshot& scene, const StepLog* step,
+                double progress, std::optional<double> true_progress);
+
+/// Writes log.json, summary.json, report.md, progress.png and final.png (and final.pcd / final.json, the
+/// end's 3D scene, when the report has one) into `dir` (created if missing).
 /// `title` heads report.md (the scenario and seed). Throws IoError naming the file that failed.
 void writeRunFolder(const std::string& dir, const DemolitionReport& report, const DemolitionSummary& summary,
                     const std::string& title);

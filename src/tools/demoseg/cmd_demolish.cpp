@@ -98,7 +98,7 @@ void addDemolish(CLI::App& app, Runner& run) {
                 "before demolishing, the supervisor designates the walled-in tubes and a no-go region with the laser "
                 "(simulated, detected by demoseg::hri from the robot's camera at the survey pose)");
   cmd->add_flag("--tubes-only", o->tubes_only, "with --designation: designate the walled-in tubes, no no-go region");
-  cmd->add_flag("--no-step-views", o->no_step_views, "skip the per-step augmented PNGs");
+  cmd->add_flag("--no-step-views", o->no_step_views, "skip the per-step augmented PNGs and 3D scenes (steps/step_NNN.{png,pcd,json})");
   cmd->add_flag("--quiet", o->quiet, "print only the summary line");
   cmd->callback([&run, o] {
     run = [o] {
@@ -127,6 +127,14 @@ void addDemolish(CLI::App& app, Runner& run) {
       dp.seed = o->seed;
       autonomy::DemolitionLoop loop(robot, dp, &robot);
       std::filesystem::create_directories(o->out + "/steps");
+      // A page serving this folder (demoseg serve) must not show an earlier run's steps as this one's, nor take
+      // its summary.json for this run's end.
+      for (const auto& e : std::filesystem::directory_iterator(o->out + "/steps")) {
+        if (e.path().filename().string().rfind("step_", 0) == 0) std::filesystem::remove(e.path());
+      }
+      for (const char* name : {"summary.json", "log.json", "final.png", "final.pcd", "final.json", "designation.json"}) {
+        std::filesystem::remove(o->out + "/" + name);
+      }
       std::optional<autonomy::DesignationRun> designation;
       std::optional<sim::DesignationEpisode> episode;
       if (o->designation) {
@@ -144,6 +152,8 @@ void addDemolish(CLI::App& app, Runner& run) {
               char name[64];
               std::snprintf(name, sizeof name, "/steps/step_%03d.png", s.step);
               io::writePngRgb(o->out + name, s.view);
+              std::snprintf(name, sizeof name, "step_%03d", s.step);
+              autonomy::writeScene(o->out + "/steps", name, s.scene, &s, s.progress, s.true_progress);
             }
             if (!o->quiet) {
               char note[96];

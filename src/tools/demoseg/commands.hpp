@@ -19,6 +19,8 @@ void addDesignate(CLI::App& app, Runner& run);
 void addDemolish(CLI::App& app, Runner& run);
 /// record, export-fakenect (cmd_kinect.cpp; nothing without DEMOSEG_WITH_KINECT).
 void addKinect(CLI::App& app, Runner& run);
+/// serve (cmd_serve.cpp; without cpp-httplib it says how to get it): the supervisor's 3D page of a run.
+void addServe(CLI::App& app, Runner& run);
 /// export-rosbag (cmd_rosbag.cpp; without DEMOSEG_WITH_ROS it says how to get it).
 void addRosbag(CLI::App& app, Runner& run);
 

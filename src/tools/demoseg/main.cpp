@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   demoseg::tool::addDemolish(app, run);
   demoseg::tool::addKinect(app, run);
   demoseg::tool::addRosbag(app, run);
+  demoseg::tool::addServe(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
