@@ -1,6 +1,7 @@
 // Laser designation (issue 8): the hand-tremor sweep (0.5-5 mrad RMS) with detection, false-spot, 3D-error
 // and dwell figures against the simulator's ground truth, and the spot compositing speed (target >= 200
 // frames/s) with two same-process references: the full-frame compositor and re-rendering the Kinect frame.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -17,8 +18,8 @@ int main(int argc, char** argv) {
   const int frames = argc > 2 ? std::atoi(argv[2]) : 900;
   std::printf("bench_designation: %d seeds x %d frames at 30 Hz, camera 1.5 m from the wall, supervisor 1.5-3 m\n",
               seeds, frames);
-  std::printf("%-10s %9s %9s %9s %9s %9s %9s %9s %9s\n", "tremor", "found%", "false%", "err3d_mm", "dwells",
-              "one_wp%", "transit", "wp_err_mm", "ack_ms");
+  std::printf("%-10s %9s %9s %9s %9s %9s %9s %9s %9s %9s %9s\n", "tremor", "found%", "false%", "err3d_mm", "dwells",
+              "one_wp%", "transit", "wp_err_mm", "ack_ms", "ack_max", "ack<100%");
   for (double mrad : {0.5, 1.0, 2.0, 3.0, 5.0}) {
     int visible = 0, found = 0, absent = 0, false_spots = 0, dwells = 0, one = 0, transit = 0;
     std::vector<double> errs, wp_errs, acks;
@@ -48,9 +49,18 @@ int main(int argc, char** argv) {
       std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
       return v[v.size() / 2];
     };
-    std::printf("%-10s %9.2f %9.3f %9.2f %9d %9.1f %9d %9.2f %9.0f\n", (std::to_string(mrad).substr(0, 3) + " mrad").c_str(),
-                100.0 * found / std::max(1, visible), 100.0 * false_spots / std::max(1, absent), median(errs) * 1e3, dwells,
-                100.0 * one / std::max(1, dwells), transit, median(wp_errs) * 1e3, median(acks) * 1e3);
+    // The acknowledgement's offset from T after the true dwell start: median, worst, share within 100 ms.
+    double ack_max = 0;
+    int ack_in = 0;
+    for (double a : acks) {
+      ack_max = std::max(ack_max, a);
+      ack_in += a <= 0.1;
+    }
+    std::printf("%-10s %9.2f %9.3f %9.2f %9d %9.1f %9d %9.2f %9.0f %9.0f %9.1f\n",
+                (std::to_string(mrad).substr(0, 3) + " mrad").c_str(), 100.0 * found / std::max(1, visible),
+                100.0 * false_spots / std::max(1, absent), median(errs) * 1e3, dwells, 100.0 * one / std::max(1, dwells),
+                transit, median(wp_errs) * 1e3, median(acks) * 1e3, ack_max * 1e3,
+                100.0 * ack_in / std::max<std::size_t>(1, acks.size()));
   }
 
   // Compositing speed: the background once, the spot per frame.

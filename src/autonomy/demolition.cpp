@@ -1263,6 +1263,7 @@ struct DemolitionLoop::Impl {
           if (diff.area_m2 < p.failed_push_fraction * brick_face) failed.emplace_back(chosen.along_m, chosen.height_m);
           s.progress = rep.wall_area_m2 > 0 ? sp.cumulative_area_m2 / rep.wall_area_m2 : 0.0;
           s.frame_status = toString(last.result.status);
+          if (last.result.status != FrameStatus::Ok) s.frame_message = last.result.message;
           s.dead_reckoned = last.dead_reckoned;
           s.perception_ms = cpu_check + (threadCpuMs() - cpu1) + last.result.time_ms;
           if (truth) {

@@ -86,6 +86,7 @@ void writeScene(const std::string& dir, const std::string& stem, const SceneSnap
     j["subtask"] = step->subtask;
     j["plan_status"] = step->plan_status;
     j["frame_status"] = step->frame_status;
+    j["frame_message"] = step->frame_message;
     j["dead_reckoned"] = step->dead_reckoned;
     j["collision"] = step->collision;
     j["measured_area_m2"] = step->measured_area_m2;
@@ -217,6 +218,7 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"plan_ms", st.plan_ms},
                         {"perception_ms", st.perception_ms},
                         {"frame_status", st.frame_status},
+                        {"frame_message", st.frame_message},
                         {"dead_reckoned", st.dead_reckoned},
                         {"retakes", st.retakes},
                         {"collision", st.collision},

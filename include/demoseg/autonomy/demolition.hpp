@@ -188,6 +188,7 @@ struct StepLog {
   double plan_ms = 0;         ///< planning CPU time of this push (goals, SBL, simplification)
   double perception_ms = 0;   ///< propagation + diff + contact checks
   std::string frame_status;   ///< the propagator's status of the snapshot after the push
+  std::string frame_message;  ///< and why, when it is not "ok" (the propagator's message)
   bool dead_reckoned = false; ///< its pose came from odometry (registration lost), not from registration
   int retakes = 0;            ///< snapshots taken again because the propagator reported them Degraded
   bool collision = false;
