@@ -20,7 +20,7 @@ const LABELS = {
   3: { name: 'other (floor, room)', color: 0x5b6570 },
   4: { name: 'seen through a demolished region', color: 0xe63c32 },
 };
-const COLORS = { tube: 0x2a7bff, designated: 0xff00ff, pushed: 0xffe600, face: 0xffffff };
+const COLORS = { tube: 0x2a7bff, designated: 0xff00ff, pushed: 0xffe600, face: 0xffffff, unexplained: 0xff8c00 };
 
 function reportError(msg) {
   if (!window.demosegErrors.includes(msg)) window.demosegErrors.push(msg);  // a poll retries: say it once
@@ -172,6 +172,12 @@ async function show(key) {
       s.position.copy(v3(w));
       group.add(s);
     }
+    for (const u of meta.unexplained || []) {
+      const s = new THREE.Mesh(new THREE.SphereGeometry(u.radius, 10, 6),
+                               new THREE.MeshStandardMaterial({ color: COLORS.unexplained, transparent: true, opacity: 0.55 }));
+      s.position.copy(v3(u.centre));
+      group.add(s);
+    }
     if (meta.pushed) {
       const s = new THREE.Mesh(new THREE.SphereGeometry(0.012, 16, 10), new THREE.MeshBasicMaterial({ color: COLORS.pushed }));
       s.position.copy(v3(meta.pushed));
@@ -214,7 +220,7 @@ async function show(key) {
       if (s.demolished_bricks != null) fact('bricks (simulator)', s.demolished_bricks + ' / ' + s.removable_bricks);
     }
     fact('points', String(geometry.getAttribute('position').count) + (meta.labelled ? '' : ' (frame lost: unlabelled)'));
-    fact('fitted tubes', String(meta.tubes.length));
+    fact('fitted tubes', String(meta.tubes.length) + ((meta.unexplained || []).length ? ', ' + meta.unexplained.length + ' unexplained voxels' : ''));
     fact('designated', meta.designated.tubes.length + ' tube segment(s), ' + meta.designated.no_go.length + ' no-go region(s)');
     const png = isFinal ? index.final_png : entry.png;
     if (png) $('front').src = '/run/' + png;
@@ -237,7 +243,7 @@ async function show(key) {
 function legend() {
   const rows = Object.values(LABELS).map(l => [l.color, l.name]);
   rows.push([COLORS.tube, 'fitted tube'], [COLORS.designated, 'designated (walled-in tube, no-go region, way-points)'],
-            [COLORS.pushed, 'the contact pushed']);
+            [COLORS.unexplained, 'unexplained obstacle (no primitive): avoided'], [COLORS.pushed, 'the contact pushed']);
   $('legend').innerHTML = '';
   for (const [c, name] of rows) {
     const d = document.createElement('div');

@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -230,6 +231,7 @@ struct DemolitionLoop::Impl {
   WallFrame wf;                  // model frame = frame-0 camera (the survey)
   Plane plane0;
   std::vector<Cylinder> tubes;   // model frame
+  std::vector<robot::Capsule> unexplained;  // model frame: obstacles no primitive explains (unexplainedObstacles)
   WallMap map;
   WallMap survey_map;  // what the survey saw: the demolished regions of the views are holes where it saw wall
   double wall_top_m = 0, wall_left_m = 0, wall_right_m = 0;
@@ -478,6 +480,7 @@ struct DemolitionLoop::Impl {
     wall_left_m = as[std::size_t(0.005 * (as.size() - 1))];
     wall_right_m = as[std::size_t(0.995 * (as.size() - 1))];
     map.reset(wall_left_m - 0.3, wall_right_m + 0.3, -0.05, wall_top_m + 0.2);
+    unexplained = unexplainedObstacles(f);
     f.stamp = stamps++;
     map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
     survey_map = map;
@@ -504,6 +507,44 @@ struct DemolitionLoop::Impl {
     last = std::move(f);
   }
 
+  // What stands between the wall and the robot that no primitive explains: a pipe above the wall, a cable,
+  // a beam, an object the obstacle fitting did not take (it fits tubes on the wall). The arm must keep clear
+  // of it all the same, so the survey's readings there, away from the fitted tubes, the floor and the face,
+  // become 2 cm voxels the planner avoids. Three readings a voxel: one flying pixel at a depth edge is not
+  // an obstacle.
+  std::vector<robot::Capsule> unexplainedObstacles(const Frame& f) const {
+    constexpr double kVoxel = 0.02;
+    std::map<std::array<int, 3>, std::pair<Eigen::Vector3d, int>> voxels;
+    for (int v = 0; v < f.snap.depth.height; v += 2) {
+      for (int u = 0; u < f.snap.depth.width; u += 2) {
+        if (f.snap.depth.at(u, v) == 0) continue;
+        const Eigen::Vector3d q = f.T_model_cam * pixelPoint(f.snap.depth, f.snap.camera, u, v);
+        const double front = wf.front(q), h = wf.height(q), a = wf.along(q);
+        // In front of the face beyond a protruding brick, over the floor, within the arm's reach of the wall.
+        if (front < 0.02 || front > 0.6 || h < 0.03 || h > wall_top_m + 0.5) continue;
+        if (a < wall_left_m - 0.5 || a > wall_right_m + 0.5) continue;
+        bool fitted = false;
+        for (const Cylinder& t : tubes) {
+          const Eigen::Vector3d half = 0.5 * t.length * t.direction.normalized();
+          fitted = fitted || distanceToSegment(q, t.point - half, t.point + half) < t.radius + 0.02;
+        }
+        if (fitted) continue;
+        const std::array<int, 3> key{int(std::floor(q.x() / kVoxel)), int(std::floor(q.y() / kVoxel)),
+                                     int(std::floor(q.z() / kVoxel))};
+        auto [cell, added] = voxels.try_emplace(key, Eigen::Vector3d::Zero(), 0);  // Eigen does not zero itself
+        cell->second.first += q;
+        ++cell->second.second;
+      }
+    }
+    std::vector<robot::Capsule> out;
+    for (const auto& [key, cell] : voxels) {
+      if (cell.second < 3) continue;
+      const Eigen::Vector3d c = cell.first / cell.second;
+      out.push_back(robot::Capsule{c, c, 0.5 * std::sqrt(3.0) * kVoxel});  // the voxel's circumscribed sphere
+    }
+    return out;
+  }
+
   // ---- sub-tasks and contacts --------------------------------------------------------------------------
   struct Subtask {
     double a0, a1, standoff;
@@ -523,6 +564,7 @@ struct DemolitionLoop::Impl {
     robot::Environment env;
     for (const Cylinder& c : tubes) env.tubes.push_back(robot::capsuleOf(c));
     for (const auto& c : designated) env.tubes.push_back(c);
+    for (const auto& c : unexplained) env.tubes.push_back(c);
     env.wall_planes.push_back(plane0);
     robot::Environment out = env.transformed(T_model_base.inverse());
     out.floor_planes.push_back(Plane(Eigen::Vector3d(0, -1, 0), 0.0));
@@ -750,6 +792,9 @@ struct DemolitionLoop::Impl {
     for (const auto& k : designated) {
       if (distanceToSegment(c, k.a, k.b) - k.radius < r) return true;
     }
+    for (const auto& k : unexplained) {
+      if (distanceToSegment(c, k.a, k.b) - k.radius < r) return true;
+    }
     return false;
   }
 
@@ -933,6 +978,7 @@ struct DemolitionLoop::Impl {
     s.wall_normal = wf.n;
     s.tubes = tubes;
     s.designated = Designated{designated, no_go, waypoints, rejected_input};
+    s.unexplained = unexplained;
     s.camera = f.T_model_cam;
     if (pushed) s.pushed = pushed->point;
     return s;
@@ -965,6 +1011,10 @@ struct DemolitionLoop::Impl {
       const Eigen::Vector3d h = 0.5 * t.length * t.direction.normalized();
       const double px = c.fx * t.radius / std::max(0.3, (T_cam_model * t.point).z());
       draw3d(t.point - h, t.point + h, {20, 120, 255}, std::max(2.0, 2 * px));
+    }
+    for (const robot::Capsule& k : unexplained) {
+      double u, v;
+      if (project(c, T_cam_model * k.a, &u, &v)) io::drawCircle(img, u, v, 2.5, {255, 140, 0});
     }
     // Designated (issue 8): no-go regions hatched, walled-in tubes at their designated width, way-points
     // numbered in the order they were made.
@@ -1044,10 +1094,11 @@ struct DemolitionLoop::Impl {
                                                     std::to_string(waypoints.size()) + " way-points";
     io::drawText(out, 6, y, d, {255, 160, 255});
     y += line;
-    const std::pair<io::Rgb, const char*> keys[] = {{{230, 40, 40}, "demolished"},   {{40, 200, 60}, "obstacle points"},
-                                                    {{20, 120, 255}, "fitted tubes"}, {{255, 0, 255}, "designated"},
-                                                    {{40, 220, 40}, "contact ok"},   {{200, 60, 60}, "rejected"},
-                                                    {{255, 230, 0}, "push"}};
+    std::vector<std::pair<io::Rgb, const char*>> keys = {{{230, 40, 40}, "demolished"},   {{40, 200, 60}, "obstacle points"},
+                                                         {{20, 120, 255}, "fitted tubes"}, {{255, 0, 255}, "designated"},
+                                                         {{40, 220, 40}, "contact ok"},   {{200, 60, 60}, "rejected"},
+                                                         {{255, 230, 0}, "push"}};
+    if (!unexplained.empty()) keys.push_back({{255, 140, 0}, "unexplained"});
     int x = 6;
     for (const auto& [col, name] : keys) {
       io::fillRect(out, x, y + 1, 9, 9, col);

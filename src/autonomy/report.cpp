@@ -111,6 +111,9 @@ void writeScene(const std::string& dir, const std::string& stem, const SceneSnap
   }
   for (const auto& q : sc.designated.waypoints) wp.push_back(vec3(q));
   j["designated"] = {{"tubes", dt}, {"no_go", ng}, {"waypoints", wp}};
+  nlohmann::json ux = nlohmann::json::array();
+  for (const auto& c : sc.unexplained) ux.push_back({{"centre", vec3(c.a)}, {"radius", c.radius}});
+  j["unexplained"] = ux;
   const auto tum = poseToTum(sc.camera);
   j["camera_tum"] = tum;
   j["pushed"] = sc.pushed ? vec3(*sc.pushed) : nlohmann::json();

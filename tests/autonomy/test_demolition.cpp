@@ -258,3 +258,23 @@ TEST_CASE("a dropped frame after a push is retaken, and a sensor that dies ends 
     CHECK(sim.collisions() == 0);
   }
 }
+
+TEST_CASE("a wall smaller than the mock-up: a tube the fitting does not take is still avoided",
+          "[autonomy][demolition]") {
+  // 7 bricks by 7 courses (0.49 x 0.315 m) with the mock-up's four tubes laid for its 0.72 m wall: the top
+  // horizontal tube runs just above the wall's top, in front of the room, where the cylinder fitting (tubes
+  // on the wall) does not take it. Before the readings no primitive explains entered the planner and the
+  // contact checks, 16 of this run's 36 pushes hit that tube (seed 3: 14).
+  autonomy::SimRobotParams sp;
+  sp.seed = 2;
+  sp.wall.setWall(0.49, 0.315, Eigen::Vector3d(0.07, 0.045, 0.035));
+  autonomy::SimRobot robot(sp);
+  autonomy::DemolitionParams dp;
+  dp.seed = 2;
+  const Run r = runLoop(robot, robot, dp);
+  INFO(r.report.status << ": " << r.report.message);
+  REQUIRE(r.report.status == "done");
+  CHECK(r.summary.collisions == 0);
+  CHECK(r.summary.demolished_bricks > 0);
+  CHECK(r.summary.progress_error_max_pp <= 4.0);  // the bound of the mock-up's own test above
+}

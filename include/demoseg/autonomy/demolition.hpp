@@ -173,6 +173,9 @@ struct SceneSnapshot {
   Eigen::Vector3d wall_normal = Eigen::Vector3d::UnitZ();
   std::vector<Cylinder> tubes;       ///< fitted at the survey
   Designated designated;             ///< what the supervisor designated
+  /// Readings between the wall and the robot that no primitive explains, as the 2 cm voxels (spheres) the
+  /// planner and the contact checks avoid (a pipe above the wall, an object the fitting did not take).
+  std::vector<robot::Capsule> unexplained;
   Pose camera = Pose::Identity();    ///< the snapshot's camera in the model frame
   std::optional<Eigen::Vector3d> pushed;  ///< the contact pushed at this step
 };
