@@ -51,14 +51,24 @@ std::string browserMissing() {
   return "";
 }
 
-// A finished demolish run (seed 1), made once for the cases that read one.
+// The tool binary's identity: a run it made is reused only by the same binary.
+std::string toolStamp() {
+  std::error_code ec;
+  const auto t = fs::last_write_time(kTool, ec).time_since_epoch().count();
+  return std::to_string(fs::file_size(kTool, ec)) + " " + std::to_string(t) + "\n";
+}
+
+// A finished demolish run (seed 1), made once for the cases that read one. ctest runs each case in its own
+// process, so the run is kept with the stamp of the binary that made it (under ASan it takes minutes).
 const fs::path& finishedRun() {
   static const fs::path dir = [] {
     const fs::path d = kScratch / "run-seed1";
+    if (fs::exists(d / "summary.json") && slurp(d / "made-by.txt") == toolStamp()) return d;
     fs::remove_all(d);
     fs::create_directories(kScratch);
     const int rc = run(kTool + " demolish --seed 1 --out " + d.string() + " --quiet > " + (kScratch / "demolish1.log").string() + " 2>&1");
     if (rc != 0) throw std::runtime_error("demolish --seed 1 failed (" + std::to_string(rc) + "): " + slurp(kScratch / "demolish1.log"));
+    std::ofstream(d / "made-by.txt") << toolStamp();
     return d;
   }();
   return dir;
@@ -310,7 +320,8 @@ TEST_CASE("headless chromium follows a run live while demolish writes it", "[ser
     WARN("skipped: " << why);
     std::exit(77);
   }
-  const fs::path dir = kScratch / "live-seed2";
+  // A wall of 7 by 7 bricks (26 pushes): enough steps to watch, and a quarter of the mock-up's time under ASan.
+  const fs::path dir = kScratch / "live-small-seed2";
   fs::remove_all(dir);
   fs::create_directories(dir);
   Server s(dir, (kScratch / "serve-live.log").string());
@@ -327,7 +338,9 @@ TEST_CASE("headless chromium follows a run live while demolish writes it", "[ser
   REQUIRE(s.child->output().find("a page polls /api/run") != std::string::npos);
   std::this_thread::sleep_for(std::chrono::seconds(1));  // and drawn the "empty" state
   REQUIRE(browser.running());
-  Child demolish({kTool, "demolish", "--seed", "2", "--out", dir.string(), "--quiet"}, (kScratch / "demolish2.log").string());
+  Child demolish({kTool, "demolish", "--seed", "2", "--wall-width", "0.49", "--wall-height", "0.315", "--out", dir.string(),
+                 "--quiet"},
+                (kScratch / "demolish2.log").string());
   for (int i = 0; i < 4000 && demolish.running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   REQUIRE_FALSE(demolish.running());
   REQUIRE(WIFEXITED(demolish.status()));

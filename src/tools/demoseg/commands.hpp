@@ -2,10 +2,16 @@
 // Each subcommand registers itself on the app and sets `run` to the function main() calls when it was chosen.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 
 namespace demoseg::tool {
 
 using Runner = std::function<int()>;
+
+/// A subcommand this build lacks: it parses anything and fails with `why` (how to get it), so that a user
+/// learns what to install instead of "unknown command".
+void addUnavailable(CLI::App& app, Runner& run, const std::string& name, const std::string& description,
+                    const std::string& why);
 
 void addInfo(CLI::App& app, Runner& run);
 void addSegment(CLI::App& app, Runner& run);

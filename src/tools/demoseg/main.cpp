@@ -8,6 +8,17 @@
 #include "demoseg/core/error.hpp"
 #include "demoseg/version.hpp"
 
+namespace demoseg::tool {
+void addUnavailable(CLI::App& app, Runner& run, const std::string& name, const std::string& description,
+                    const std::string& why) {
+  auto* cmd = app.add_subcommand(name, description);
+  cmd->allow_extras();
+  cmd->callback([&run, why] {
+    run = [why]() -> int { throw ParameterError(why); };
+  });
+}
+}  // namespace demoseg::tool
+
 int main(int argc, char** argv) {
   CLI::App app{"demoseg " + std::string(demoseg::version_string()) +
                ": perception for autonomous indoor-demolition robots (segmentation plane, obstacles, change "
