@@ -9,6 +9,8 @@ target_compile_definitions(demoseg_serve_tests PRIVATE
   DEMOSEG_TOOL="$<TARGET_FILE:demoseg_tool>")
 add_dependencies(demoseg_serve_tests demoseg_tool)
 demoseg_set_warnings(demoseg_serve_tests)
-# One at a time: they share the scratch run folder, and a browser each is what two cores can take.
+# One at a time: they share the scratch run folder, and a browser each is what two cores can take. One label
+# only: catch_discover_tests passes PROPERTIES on flattened, so a "a;b" list would swallow the properties after
+# it (RUN_SERIAL was lost that way once, and two cases made the shared run at the same time).
 catch_discover_tests(demoseg_serve_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "serve: "
-                     PROPERTIES LABELS "serve;tool" TIMEOUT 1200 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+                     PROPERTIES LABELS serve TIMEOUT 1200 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
