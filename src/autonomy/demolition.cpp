@@ -514,6 +514,8 @@ struct DemolitionLoop::Impl {
   // an obstacle.
   std::vector<robot::Capsule> unexplainedObstacles(const Frame& f) const {
     constexpr double kVoxel = 0.02;
+    std::vector<robot::Capsule> fitted;
+    for (const Cylinder& t : tubes) fitted.push_back(robot::capsuleOf(t));
     std::map<std::array<int, 3>, std::pair<Eigen::Vector3d, int>> voxels;
     for (int v = 0; v < f.snap.depth.height; v += 2) {
       for (int u = 0; u < f.snap.depth.width; u += 2) {
@@ -523,12 +525,10 @@ struct DemolitionLoop::Impl {
         // In front of the face beyond a protruding brick, over the floor, within the arm's reach of the wall.
         if (front < 0.02 || front > 0.6 || h < 0.03 || h > wall_top_m + 0.5) continue;
         if (a < wall_left_m - 0.5 || a > wall_right_m + 0.5) continue;
-        bool fitted = false;
-        for (const Cylinder& t : tubes) {
-          const Eigen::Vector3d half = 0.5 * t.length * t.direction.normalized();
-          fitted = fitted || distanceToSegment(q, t.point - half, t.point + half) < t.radius + 0.02;
-        }
-        if (fitted) continue;
+        if (std::any_of(fitted.begin(), fitted.end(), [&](const robot::Capsule& k) {
+              return distanceToSegment(q, k.a, k.b) < k.radius + 0.02;
+            }))
+          continue;
         const std::array<int, 3> key{int(std::floor(q.x() / kVoxel)), int(std::floor(q.y() / kVoxel)),
                                      int(std::floor(q.z() / kVoxel))};
         auto [cell, added] = voxels.try_emplace(key, Eigen::Vector3d::Zero(), 0);  // Eigen does not zero itself
@@ -785,17 +785,10 @@ struct DemolitionLoop::Impl {
 
   bool nearObstacle(const Eigen::Vector3d& c) const {
     const double r = robot.model().params().tool.radius_m + p.obstacle_clearance_m;
-    for (const Cylinder& t : tubes) {
-      const Eigen::Vector3d h = 0.5 * t.length * t.direction.normalized();
-      if (distanceToSegment(c, t.point - h, t.point + h) - t.radius < r) return true;
-    }
-    for (const auto& k : designated) {
-      if (distanceToSegment(c, k.a, k.b) - k.radius < r) return true;
-    }
-    for (const auto& k : unexplained) {
-      if (distanceToSegment(c, k.a, k.b) - k.radius < r) return true;
-    }
-    return false;
+    const auto near = [&](const robot::Capsule& k) { return distanceToSegment(c, k.a, k.b) - k.radius < r; };
+    return std::any_of(tubes.begin(), tubes.end(), [&](const Cylinder& t) { return near(robot::capsuleOf(t)); }) ||
+           std::any_of(designated.begin(), designated.end(), near) ||
+           std::any_of(unexplained.begin(), unexplained.end(), near);
   }
 
 
@@ -956,6 +949,8 @@ struct DemolitionLoop::Impl {
     return was && was->stamp >= 0 && was->wall > was->hole;
   }
 
+  Designated designatedNow() const { return Designated{designated, no_go, waypoints, rejected_input}; }
+
   // The world model for the 3D page (SceneSnapshot).
   SceneSnapshot scene(const Frame& f, const ContactCheck* pushed) const {
     SceneSnapshot s;
@@ -977,7 +972,7 @@ struct DemolitionLoop::Impl {
               wf.point(wall_left_m, wall_top_m)};
     s.wall_normal = wf.n;
     s.tubes = tubes;
-    s.designated = Designated{designated, no_go, waypoints, rejected_input};
+    s.designated = designatedNow();
     s.unexplained = unexplained;
     s.camera = f.T_model_cam;
     if (pushed) s.pushed = pushed->point;
@@ -1344,7 +1339,7 @@ struct DemolitionLoop::Impl {
   // Back to the survey pose for a last look at the whole wall.
   DemolitionReport& finish(DemolitionReport& rep) {
     if (truth) rep.true_progress = truth->trueProgress();
-    rep.designated = Designated{designated, no_go, waypoints, rejected_input};
+    rep.designated = designatedNow();
     const Pose target = T_cam_base;  // the survey pose, model frame
     std::string why;
     for (int it = 0; it < 2; ++it) {

@@ -32,6 +32,19 @@ nlohmann::json pose2d(const Pose& T) {
 
 nlohmann::json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// The supervisor's designations as log.json and the step scenes both give them.
+nlohmann::json designatedJson(const Designated& d) {
+  nlohmann::json tubes = nlohmann::json::array(), regions = nlohmann::json::array(), wps = nlohmann::json::array();
+  for (const auto& c : d.tubes) tubes.push_back({{"a", vec3(c.a)}, {"b", vec3(c.b)}, {"radius", c.radius}});
+  for (const auto& poly : d.no_go) {
+    nlohmann::json v = nlohmann::json::array();
+    for (const auto& q : poly) v.push_back(vec3(q));
+    regions.push_back(v);
+  }
+  for (const auto& w : d.waypoints) wps.push_back(vec3(w));
+  return {{"tubes", tubes}, {"no_go", regions}, {"waypoints", wps}};
+}
+
 // Written next to its final name and renamed over it: a reader polling the folder (demoseg serve) sees the
 // old file or the new one, never a part.
 void writeAtomically(const std::string& path, const std::string& bytes) {
@@ -102,15 +115,7 @@ void writeScene(const std::string& dir, const std::string& stem, const SceneSnap
                      {"length", t.length}});
   }
   j["tubes"] = tubes;
-  nlohmann::json dt = nlohmann::json::array(), ng = nlohmann::json::array(), wp = nlohmann::json::array();
-  for (const auto& c : sc.designated.tubes) dt.push_back({{"a", vec3(c.a)}, {"b", vec3(c.b)}, {"radius", c.radius}});
-  for (const auto& poly : sc.designated.no_go) {
-    nlohmann::json v = nlohmann::json::array();
-    for (const auto& q : poly) v.push_back(vec3(q));
-    ng.push_back(v);
-  }
-  for (const auto& q : sc.designated.waypoints) wp.push_back(vec3(q));
-  j["designated"] = {{"tubes", dt}, {"no_go", ng}, {"waypoints", wp}};
+  j["designated"] = designatedJson(sc.designated);
   nlohmann::json ux = nlohmann::json::array();
   for (const auto& c : sc.unexplained) ux.push_back({{"centre", vec3(c.a)}, {"radius", c.radius}});
   j["unexplained"] = ux;
@@ -241,16 +246,8 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
     steps.push_back(j);
   }
   log["steps"] = steps;
-  const auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
-  nlohmann::json tubes = nlohmann::json::array(), regions = nlohmann::json::array(), wps = nlohmann::json::array();
-  for (const auto& c : r.designated.tubes) tubes.push_back({{"a", v3(c.a)}, {"b", v3(c.b)}, {"radius", c.radius}});
-  for (const auto& poly : r.designated.no_go) {
-    nlohmann::json v = nlohmann::json::array();
-    for (const auto& q : poly) v.push_back(v3(q));
-    regions.push_back(v);
-  }
-  for (const auto& w : r.designated.waypoints) wps.push_back(v3(w));
-  log["designated"] = {{"tubes", tubes}, {"no_go", regions}, {"waypoints", wps}, {"rejected", r.designation_rejected}};
+  log["designated"] = designatedJson(r.designated);
+  log["designated"]["rejected"] = r.designation_rejected;
   writeText("log.json", log.dump(1) + "\n");
   // summary.json: the figures of the issue.
   const auto opt = [](double v) { return v < 0 ? nlohmann::json() : nlohmann::json(v); };

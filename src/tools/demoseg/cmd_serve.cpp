@@ -81,13 +81,12 @@ nlohmann::json runIndex(const fs::path& dir) {
   std::vector<int> steps;
   std::error_code ec;
   for (fs::directory_iterator it(dir / "steps", ec), end; !ec && it != end; it.increment(ec)) {
+    // step_NNN.json exactly: not step_NNN.json.tmp, which is still being written
     const std::string name = it->path().filename().string();
-    int n = -1;
-    char tail = 0;
-    // step_NNN.json exactly (not step_NNN.json.tmp)
-    if (name.size() > 10 && name.rfind("step_", 0) == 0 && name.compare(name.size() - 5, 5, ".json") == 0 &&
-        std::sscanf(name.c_str(), "step_%d.jso%c", &n, &tail) == 2 && n >= 0) {
-      steps.push_back(n);
+    const std::string digits = name.size() > 10 ? name.substr(5, name.size() - 10) : "";
+    if (name.rfind("step_", 0) == 0 && it->path().extension() == ".json" && !digits.empty() && digits.size() <= 6 &&
+        std::all_of(digits.begin(), digits.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) {
+      steps.push_back(std::stoi(digits));
     }
   }
   std::sort(steps.begin(), steps.end());
