@@ -105,6 +105,16 @@ class Child {
   /// The wait status once it ended (-1 while it runs).
   int status() const { return status_; }
 
+  /// SIGKILL now: a process that dies without cleaning up (a crashed driver). Reaps it.
+  void kill() {
+    if (!running()) return;
+    ::kill(pid_, SIGKILL);
+    int st = 0;
+    ::waitpid(pid_, &st, 0);
+    status_ = st;
+    pid_ = -1;
+  }
+
   void stop() {
     if (!running()) return;
     ::kill(pid_, SIGTERM);

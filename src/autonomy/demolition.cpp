@@ -1184,8 +1184,9 @@ struct DemolitionLoop::Impl {
     return true;
   }
 
-  DemolitionReport run() {
-    DemolitionReport rep;
+  // Fills `rep` as it goes, so that a robot failing mid-run (an Error from the RobotInterface) leaves the
+  // steps done so far in the report.
+  DemolitionReport run(DemolitionReport& rep) {
     if (!approach(rep)) return rep;
     try {
       survey(rep);
@@ -1377,12 +1378,14 @@ void DemolitionLoop::addDesignated(const Designated& d) {
 void DemolitionLoop::onSurvey(std::function<void(const Snapshot&)> callback) { impl_->on_survey = std::move(callback); }
 
 DemolitionReport DemolitionLoop::run() {
+  DemolitionReport rep;
   try {
-    return impl_->run();
+    return impl_->run(rep);
   } catch (const Error& e) {
-    DemolitionReport rep;
     rep.status = "error";
     rep.message = e.what();
+    rep.device_error = dynamic_cast<const DeviceError*>(&e) != nullptr;
+    if (impl_->truth) rep.true_progress = impl_->truth->trueProgress();
     return rep;
   }
 }

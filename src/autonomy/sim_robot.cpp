@@ -15,7 +15,8 @@ constexpr double kPi = 3.14159265358979323846;
 void interpolate(const robot::JointVector& a, const robot::JointVector& b, double step,
                  std::vector<robot::JointVector>& out) {
   const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-  for (int i = 1; i <= n; ++i) out.push_back(a + (b - a) * (double(i) / n));
+  for (int i = 1; i < n; ++i) out.push_back(a + (b - a) * (double(i) / n));
+  out.push_back(b);  // exactly: a + (b - a) need not round to b, and a streamed arm must arrive at park
 }
 
 robot::Box brickBox(const sim::Brick& b) {
@@ -37,6 +38,17 @@ struct SimRobot::Impl {
   std::vector<Eigen::Vector3d> tips;  // world, the deepest point of every push
   PushTruth last;
   double removed_area_m2 = 0;
+  // The streamed arm (moveArmToward): where it is, and the stroke in progress.
+  robot::JointVector arm = robot::parkPose();
+  bool arm_stopped = false;
+  struct Stroke {
+    bool active = false, pushed = false;
+    std::vector<int> contact;
+    double deepest = 0;
+    Eigen::Vector3d tip = Eigen::Vector3d::Zero(), entry = Eigen::Vector3d::Zero();
+  } stroke;
+  // Checkers for the streamed arm, rebuilt when the world, the base or the contact changes.
+  std::unique_ptr<robot::CollisionChecker> rest, at_contact;
 
   explicit Impl(const SimRobotParams& p) : params(p), world(p.seed, p.wall), model(youbotFor(p, world)) {
     sim::Rng rng = sim::Rng::stream(p.seed, 0xA990);
@@ -53,6 +65,169 @@ struct SimRobot::Impl {
     return robot::YoubotModel(yp);
   }
 
+  static robot::Clearances touch() {
+    robot::Clearances c;  // no margins: the truth is contact
+    c.obstacle_m = c.wall_m = c.floor_m = c.self_m = 0.0;
+    return c;
+  }
+
+  // The bricks the tool enters: under its tip and under its section where its axis crosses the face (an
+  // oblique tool's shaft is beside its tip there).
+  std::vector<int> bricksEntered(const Eigen::Vector3d& tip_world, const Eigen::Vector3d& entry) const {
+    const double r_contact = model.params().tool.radius_m + 0.002;
+    std::vector<int> contact = world.bricksUnder(tip_world, r_contact);
+    for (int id : world.bricksUnder(entry, r_contact)) {
+      if (std::find(contact.begin(), contact.end(), id) == contact.end()) contact.push_back(id);
+    }
+    return contact;
+  }
+
+  // Where the tool's axis crosses the face z = 0 (world), and how far past it the tip is along the axis.
+  struct ToolInWall {
+    Eigen::Vector3d tip, entry;
+    double inside = 0;  ///< along the axis, past the face
+    double exempt = 0;  ///< how much of the tool's end the contact bricks do not see
+  };
+  ToolInWall toolInWall(const robot::JointVector& q) const {
+    const Pose T_world_base = base->truth().toPose();
+    const robot::ArmFk fk = model.forward(q);
+    ToolInWall t;
+    t.tip = T_world_base * fk.tip();
+    const Eigen::Vector3d axis = T_world_base.linear() * fk.approach();
+    t.entry = t.tip;
+    if (axis.z() > 1e-6 && t.tip.z() > 0) t.entry = t.tip - axis * (t.tip.z() / axis.z());
+    t.inside = axis.z() > 1e-6 ? std::max(0.0, t.tip.z() / axis.z()) : 0.0;
+    // The tool's capsule ends in a half sphere: the exempt end must reach back far enough that the sphere of
+    // the remaining part stays outside the face, r / cos(incidence) along the axis.
+    t.exempt = axis.z() > 1e-6 ? t.inside + (model.params().tool.radius_m + 0.001) / axis.z() : 0.0;
+    return t;
+  }
+
+  std::vector<int> presentExcept(const std::vector<int>& ex_ids) const {
+    std::vector<int> ids;
+    for (const sim::Brick* b : world.presentBricks()) {
+      if (std::find(ex_ids.begin(), ex_ids.end(), b->id) == ex_ids.end()) ids.push_back(b->id);
+    }
+    return ids;
+  }
+
+  // The checker's first violation at q, with a wall box named as its brick (`ids`: the checker's boxes'
+  // brick ids); counts the collision.
+  std::string collide(const robot::CollisionChecker& c, const robot::JointVector& q, double exempt,
+                      const std::vector<int>& ids, bool at_contact_bricks) {
+    std::string what = c.check(q, exempt).what;
+    const std::string tag = "wall box ";
+    const auto at = what.find(tag);
+    if (at != std::string::npos) {
+      const std::size_t k = std::stoul(what.substr(at + tag.size()));
+      if (k < ids.size()) {
+        const sim::Brick& b = world.bricks()[ids[k]];
+        what = what.substr(0, at) + "brick " + std::to_string(b.id) + " (course " + std::to_string(b.course) +
+               (at_contact_bricks ? ", at the contact)" : ")");
+      }
+    }
+    ++collisions;
+    return what;
+  }
+
+  std::unique_ptr<robot::CollisionChecker> contactChecker(const std::vector<int>& ids) const {
+    robot::Environment env;
+    for (int id : ids) env.wall_boxes.push_back(brickBox(world.bricks()[id]));
+    return std::make_unique<robot::CollisionChecker>(model, env.transformed(base->truth().toPose().inverse()), touch());
+  }
+
+  // The push at the end of a stroke: the world changes, the truth is logged. Returns the collision with a
+  // walled-in tube behind the pushed face, if any (issue 8).
+  std::string push(const Eigen::Vector3d& tip_world, const Eigen::Vector3d& entry) {
+    const sim::PushOutcome out = world.push(tip_world, model.params().tool.radius_m, ++pushes, 0.005, &entry);
+    last.pushed = int(out.pushed.size());
+    last.fallen = int(out.fallen.size());
+    last.blocked = int(out.blocked.size());
+    last.walled_in = int(out.walled_in.size());
+    last.removed_area_m2 = out.removed_front_area_m2;
+    removed_area_m2 += out.removed_front_area_m2;
+    tips.push_back(tip_world);
+    if (out.walled_in.empty()) return "";
+    // The tool went into a brick with a walled-in tube behind its face: it hit the tube.
+    const sim::Brick& b = world.bricks()[out.walled_in.front()];
+    ++collisions;
+    ++walled_in_pushes;
+    return "tool vs walled-in tube " + std::to_string(b.walled_in) + " (behind brick " + std::to_string(b.id) +
+           ", course " + std::to_string(b.course) + ")";
+  }
+
+  // The streamed arm's checkers for the current stroke (or the whole world outside one).
+  void rebuildStreamCheckers() {
+    rest = std::make_unique<robot::CollisionChecker>(model, trueEnvironment(stroke.contact), touch());
+    std::vector<int> present;
+    for (int id : stroke.contact) {
+      if (world.bricks()[id].removed_at_frame < 0) present.push_back(id);
+    }
+    stroke.contact = present;
+    at_contact = contactChecker(stroke.contact);
+  }
+
+  // One state of the streamed arm; false (and `what`) on a collision. A stroke lasts while the tool's end is
+  // within its radius (and 3 mm) of the face, heading into it, as executeArm's approach does: its contact
+  // bricks are those under the tip and where the axis meets the face, the push happens at the deepest tip
+  // (along the face normal) once the tool starts back or clears the face.
+  bool streamState(const robot::JointVector& q, SimRobot::ArmStep& step) {
+    const ToolInWall t = toolInWall(q);
+    const Pose T_world_base = base->truth().toPose();
+    const double axis_z = (T_world_base.linear() * model.forward(q).approach()).z();
+    const bool near = axis_z > 1e-6 && t.tip.z() > -(model.params().tool.radius_m + 0.003);
+    if (stroke.active && !stroke.pushed && (!near || t.tip.z() < stroke.deepest - 0.001)) {
+      stroke.pushed = true;
+      step.pushed = true;
+      const std::string hit = push(stroke.tip, stroke.entry);
+      if (!hit.empty()) {
+        step.collision = true;
+        step.what = hit;
+        return false;
+      }
+      rebuildStreamCheckers();
+    }
+    if (stroke.active && !near) {
+      stroke = Stroke{};
+      rebuildStreamCheckers();
+    }
+    if (near) {
+      if (!stroke.active) {
+        stroke.active = true;
+        stroke.deepest = -1e9;
+      }
+      if (!stroke.pushed) {
+        const Eigen::Vector3d face = t.tip - (T_world_base.linear() * model.forward(q).approach()) * (t.tip.z() / axis_z);
+        bool grew = false;
+        for (int id : bricksEntered(t.tip, face)) {
+          if (std::find(stroke.contact.begin(), stroke.contact.end(), id) == stroke.contact.end()) {
+            stroke.contact.push_back(id);
+            grew = true;
+          }
+        }
+        if (t.tip.z() >= stroke.deepest) {
+          stroke.deepest = t.tip.z();
+          stroke.tip = t.tip;
+          stroke.entry = t.entry;
+        }
+        if (grew) rebuildStreamCheckers();
+      }
+    }
+    if (!rest) rebuildStreamCheckers();
+    if (!rest->isFree(q)) {
+      step.collision = true;
+      step.what = collide(*rest, q, 0.0, presentExcept(stroke.contact), false);
+      return false;
+    }
+    const double exempt = stroke.active ? t.exempt : 0.0;
+    if (!at_contact->isFree(q, exempt)) {
+      step.collision = true;
+      step.what = collide(*at_contact, q, exempt, stroke.contact, true);
+      return false;
+    }
+    return true;
+  }
+
   // The true world around the arm, base frame: tubes, the floor, and the standing bricks split into those the
   // push may touch (`contact`, the tool's end exempted) and the rest.
   robot::Environment trueEnvironment(const std::vector<int>& exclude) const {
@@ -65,6 +240,24 @@ struct SimRobot::Impl {
     return env.transformed(base->truth().toPose().inverse());
   }
 };
+
+SimRobotParams simWall(std::uint64_t seed, double width_m, double height_m, int tubes, int walled_in,
+                       const Eigen::Vector3d* brick) {
+  SimRobotParams sp;
+  sp.seed = seed;
+  if (tubes < -1) throw ParameterError("tubes: must be >= 0 (or -1, the mock-up's fixed tubes)");
+  if (walled_in < 0) throw ParameterError("walled-in tubes: must be >= 0");
+  if (!(width_m >= 0) || !(height_m >= 0)) throw ParameterError("wall width and height: must be >= 0 (0: the mock-up's)");
+  sp.wall.tube_count = tubes;
+  sp.wall.walled_in_tubes = walled_in;
+  if (width_m > 0 || height_m > 0 || brick) {
+    const Eigen::Vector3d b = brick ? *brick : Eigen::Vector3d(sp.wall.brick_width_m, sp.wall.brick_height_m, sp.wall.brick_depth_m);
+    const double w = width_m > 0 ? width_m : sp.wall.bricks_per_course * sp.wall.brick_width_m;
+    const double h = height_m > 0 ? height_m : sp.wall.courses * sp.wall.brick_height_m;
+    sp.wall.setWall(w, h, b);
+  }
+  return sp;
+}
 
 SimRobot::SimRobot(const SimRobotParams& params) : impl_(std::make_unique<Impl>(params)) { params.kinect.validate(); }
 SimRobot::~SimRobot() = default;
@@ -92,6 +285,8 @@ void SimRobot::moveBase(double dx_m, double dz_m, double dyaw_rad) {
     throw ParameterError("SimRobot::moveBase: non-finite motion command");
   }
   impl_->base->move(dx_m, dz_m, dyaw_rad);
+  impl_->rest.reset();  // the streamed arm's world is in the base frame
+  impl_->at_contact.reset();
 }
 
 ArmExecution SimRobot::executeArm(const std::vector<robot::JointVector>& path,
@@ -101,115 +296,87 @@ ArmExecution SimRobot::executeArm(const std::vector<robot::JointVector>& path,
   s.last = PushTruth{};
   if (path.empty()) return ex;
   const double step = s.params.arm_check_step_rad;
-  robot::Clearances touch;  // no margins: the truth is contact
-  touch.obstacle_m = touch.wall_m = touch.floor_m = touch.self_m = 0.0;
   // Where the push ends, and which bricks the tool's end may touch there.
-  const Pose T_world_base = s.base->truth().toPose();
-  const robot::JointVector& last = approach.empty() ? path.back() : approach.back();
-  const Eigen::Vector3d tip_world = T_world_base * s.model.forward(last).tip();
-  // The bricks the tool enters: under its tip and under its section where its axis crosses the face (an
-  // oblique tool's shaft is beside its tip there).
-  const robot::ArmFk fk_last = s.model.forward(last);
-  const Eigen::Vector3d axis_last = T_world_base.linear() * fk_last.approach();
-  Eigen::Vector3d entry = tip_world;
-  if (axis_last.z() > 1e-6 && tip_world.z() > 0) entry = tip_world - axis_last * (tip_world.z() / axis_last.z());
-  const double r_contact = s.model.params().tool.radius_m + 0.002;
-  std::vector<int> contact = s.world.bricksUnder(tip_world, r_contact);
-  for (int id : s.world.bricksUnder(entry, r_contact)) {
-    if (std::find(contact.begin(), contact.end(), id) == contact.end()) contact.push_back(id);
-  }
-  const auto idsExcept = [&](const std::vector<int>& ex_ids) {
-    std::vector<int> ids;
-    for (const sim::Brick* b : s.world.presentBricks()) {
-      if (std::find(ex_ids.begin(), ex_ids.end(), b->id) == ex_ids.end()) ids.push_back(b->id);
-    }
-    return ids;
-  };
-  const robot::CollisionChecker rest(s.model, s.trueEnvironment(contact), touch);
-  robot::Environment contact_env;
-  for (int id : contact) contact_env.wall_boxes.push_back(brickBox(s.world.bricks()[id]));
-  const robot::CollisionChecker at_contact(s.model, contact_env.transformed(T_world_base.inverse()), touch);
-
-  const auto fail = [&](const robot::CollisionChecker& c, const robot::JointVector& q, double exempt,
-                        const std::vector<int>& ids) {
-    const robot::CollisionReport rep = c.check(q, exempt);
+  const Impl::ToolInWall end = s.toolInWall(approach.empty() ? path.back() : approach.back());
+  const std::vector<int> contact = s.bricksEntered(end.tip, end.entry);
+  const robot::CollisionChecker rest(s.model, s.trueEnvironment(contact), Impl::touch());
+  const std::unique_ptr<robot::CollisionChecker> at_contact = s.contactChecker(contact);
+  const auto fail = [&](const robot::CollisionChecker& c, const robot::JointVector& q, double exempt) {
+    const bool at = &c == at_contact.get();
     ex.collision = true;
     ex.completed = false;
-    ex.what = rep.what;
-    // Name the brick rather than its index in the checker's list.
-    const std::string tag = "wall box ";
-    const auto at = ex.what.find(tag);
-    if (at != std::string::npos) {
-      const std::size_t k = std::stoul(ex.what.substr(at + tag.size()));
-      if (k < ids.size()) {
-        const sim::Brick& b = s.world.bricks()[ids[k]];
-        ex.what = ex.what.substr(0, at) + "brick " + std::to_string(b.id) + " (course " + std::to_string(b.course) +
-                  (&c == &at_contact ? ", at the contact)" : ")");
-      }
-    }
-    ++s.collisions;
+    ex.what = s.collide(c, q, exempt, at ? contact : s.presentExcept(contact), at);
+    return ex;
   };
   // The transit: every state against the whole true world.
   std::vector<robot::JointVector> states{path.front()};
   for (std::size_t i = 1; i < path.size(); ++i) interpolate(path[i - 1], path[i], step, states);
   for (const auto& q : states) {
-    if (!rest.isFree(q) || !at_contact.isFree(q)) {
-      if (!rest.isFree(q)) {
-        fail(rest, q, 0.0, idsExcept(contact));
-      } else {
-        fail(at_contact, q, 0.0, contact);
-      }
-      return ex;
-    }
+    if (!rest.isFree(q)) return fail(rest, q, 0.0);
+    if (!at_contact->isFree(q)) return fail(*at_contact, q, 0.0);
   }
   // The approach and push: the contact bricks only see the part of the tool that has not entered them.
   for (const auto& q : approach) {
-    const robot::ArmFk fk = s.model.forward(q);
-    const Eigen::Vector3d tip = T_world_base * fk.tip();
-    const Eigen::Vector3d axis = T_world_base.linear() * fk.approach();
-    const double inside = axis.z() > 1e-6 ? std::max(0.0, tip.z() / axis.z()) : 0.0;  // past the face z = 0
-    // The tool's capsule ends in a half sphere: the exempt end must reach back far enough that the sphere of
-    // the remaining part stays outside the face, r / cos(incidence) along the axis.
-    const double exempt = axis.z() > 1e-6 ? inside + (s.model.params().tool.radius_m + 0.001) / axis.z() : 0.0;
-    if (!rest.isFree(q)) {
-      fail(rest, q, 0.0, idsExcept(contact));
-      return ex;
-    }
-    if (!at_contact.isFree(q, exempt)) {
-      fail(at_contact, q, exempt, contact);
-      return ex;
-    }
+    const double exempt = s.toolInWall(q).exempt;
+    if (!rest.isFree(q)) return fail(rest, q, 0.0);
+    if (!at_contact->isFree(q, exempt)) return fail(*at_contact, q, exempt);
   }
-  const sim::PushOutcome out = s.world.push(tip_world, s.model.params().tool.radius_m, ++s.pushes, 0.005, &entry);
-  s.last.pushed = int(out.pushed.size());
-  s.last.fallen = int(out.fallen.size());
-  s.last.blocked = int(out.blocked.size());
-  s.last.walled_in = int(out.walled_in.size());
-  s.last.removed_area_m2 = out.removed_front_area_m2;
-  s.removed_area_m2 += out.removed_front_area_m2;
-  s.tips.push_back(tip_world);
-  if (!out.walled_in.empty()) {
-    // The tool went into a brick with a walled-in tube behind its face (issue 8): it hit the tube.
-    const sim::Brick& b = s.world.bricks()[out.walled_in.front()];
+  const std::string hit = s.push(end.tip, end.entry);
+  if (!hit.empty()) {
     ex.collision = true;
     ex.completed = false;
-    ex.what = "tool vs walled-in tube " + std::to_string(b.walled_in) + " (behind brick " + std::to_string(b.id) +
-              ", course " + std::to_string(b.course) + ")";
-    ++s.collisions;
-    ++s.walled_in_pushes;
+    ex.what = hit;
     return ex;
   }
   // Back to park the same way, in the changed world (a brick that fell could now be in the way).
-  const robot::CollisionChecker back(s.model, s.trueEnvironment({}), touch);
+  const robot::CollisionChecker back(s.model, s.trueEnvironment({}), Impl::touch());
   std::vector<robot::JointVector> ret;
   for (std::size_t i = path.size(); i-- > 1;) interpolate(path[i], path[i - 1], step, ret);
   for (const auto& q : ret) {
-    if (!back.isFree(q)) {
-      fail(back, q, 0.0, idsExcept({}));
-      return ex;
-    }
+    if (!back.isFree(q)) return fail(back, q, 0.0);
   }
   return ex;
+}
+
+double SimRobot::odometryScaleError() const { return impl_->base->scaleError(); }
+const robot::JointVector& SimRobot::arm() const { return impl_->arm; }
+bool SimRobot::armStopped() const { return impl_->arm_stopped; }
+
+void SimRobot::recoverToPark() {
+  Impl& s = *impl_;
+  s.arm = robot::parkPose();
+  s.arm_stopped = false;
+  s.stroke = Impl::Stroke{};
+  s.rest.reset();
+  s.at_contact.reset();
+}
+
+SimRobot::ArmStep SimRobot::moveArmToward(const robot::JointVector& q, double max_rad) {
+  Impl& s = *impl_;
+  ArmStep out;
+  if (!q.allFinite() || !(max_rad >= 0)) throw ParameterError("SimRobot::moveArmToward: non-finite target or step");
+  if (s.arm_stopped) return out;
+  const robot::JointVector d = q - s.arm;
+  if (d.norm() == 0) return out;
+  if ((s.arm - robot::parkPose()).norm() < 1e-9) {
+    // Leaving park: a new arm motion, in the world as it is now (the base may have moved since the last one).
+    s.last = PushTruth{};
+    s.stroke = Impl::Stroke{};
+    s.rest.reset();
+    s.at_contact.reset();
+  }
+  const robot::JointVector target = d.norm() <= max_rad ? q : robot::JointVector(s.arm + d * (max_rad / d.norm()));
+  std::vector<robot::JointVector> states;
+  interpolate(s.arm, target, s.params.arm_check_step_rad, states);
+  for (const auto& x : states) {
+    if (!s.streamState(x, out)) {
+      s.arm = x;
+      s.arm_stopped = true;
+      return out;
+    }
+    s.arm = x;
+  }
+  return out;
 }
 
 PushTruth SimRobot::lastPush() const { return impl_->last; }

@@ -2,6 +2,7 @@
 # processor the node runs, the rosbag exporter) and demoseg_node. Its own library, so that nothing in
 # demoseg::core can include ROS. The ROS libraries come from cmake/DemosegRos.cmake (pkg-config).
 add_library(demoseg_ros
+  depth_cloud.cpp
   frame_processor.cpp
   rosbag_export.cpp
 )

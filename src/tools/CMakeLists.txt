@@ -25,6 +25,12 @@ if(TARGET demoseg::kinect)
 else()
   target_sources(demoseg_tool PRIVATE demoseg/cmd_kinect_off.cpp)
 endif()
+# `demoseg demolish --ros` (issue 10): the closed loop over the youBot driver's topics.
+if(TARGET demoseg::youbot)
+  target_sources(demoseg_tool PRIVATE demoseg/cmd_demolish_ros.cpp)
+  target_link_libraries(demoseg_tool PRIVATE demoseg::youbot)
+  target_compile_definitions(demoseg_tool PRIVATE DEMOSEG_HAVE_YOUBOT_ROS)
+endif()
 # `demoseg export-rosbag` (issue 10): the ROS 1 bag exporter of demoseg::ros.
 if(TARGET demoseg::ros)
   target_sources(demoseg_tool PRIVATE demoseg/cmd_rosbag.cpp)

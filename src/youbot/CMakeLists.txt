@@ -15,13 +15,22 @@ foreach(m Poison JointValue JointPositions)
 endforeach()
 add_custom_target(demoseg_brics_actuator_msgs DEPENDS ${_headers})
 
-add_library(demoseg_youbot youbot_ros.cpp)
+add_library(demoseg_youbot youbot_ros.cpp ros_robot.cpp)
 add_library(demoseg::youbot ALIAS demoseg_youbot)
 add_dependencies(demoseg_youbot demoseg_brics_actuator_msgs)
 set_target_properties(demoseg_youbot PROPERTIES EXPORT_NAME youbot OUTPUT_NAME demoseg_youbot
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 target_include_directories(demoseg_youbot SYSTEM PUBLIC $<BUILD_INTERFACE:${_gen_root}>)
-target_link_libraries(demoseg_youbot PUBLIC demoseg::core demoseg_ros_deps)
+target_link_libraries(demoseg_youbot PUBLIC demoseg::core demoseg::autonomy demoseg::ros demoseg_ros_deps
+                      PRIVATE nlohmann_json::nlohmann_json)
 target_compile_features(demoseg_youbot PUBLIC cxx_std_17)
 demoseg_set_warnings(demoseg_youbot)
 install(TARGETS demoseg_youbot LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# demoseg_sim_youbot: the simulator as the youBot's driver and its Kinect, for `demoseg demolish --ros` without a
+# robot (tests/ros, docs/ros.md).
+add_executable(demoseg_sim_youbot sim_youbot_node.cpp)
+target_link_libraries(demoseg_sim_youbot PRIVATE demoseg::youbot demoseg::autonomy nlohmann_json::nlohmann_json)
+set_target_properties(demoseg_sim_youbot PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+demoseg_set_warnings(demoseg_sim_youbot)
+install(TARGETS demoseg_sim_youbot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

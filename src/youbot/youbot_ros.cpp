@@ -61,6 +61,12 @@ void YoubotRos::onOdom(const nav_msgs::Odometry::ConstPtr& m) {
 void YoubotRos::onJoints(const sensor_msgs::JointState::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(mutex_);
   joints_ = *m;
+  ++joint_states_;
+}
+
+std::size_t YoubotRos::jointStatesReceived() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return joint_states_;
 }
 
 bool YoubotRos::freshLocked() const {

@@ -2,7 +2,9 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 
+#include "demoseg/autonomy/demolition.hpp"
 #include "demoseg/autonomy/sim_robot.hpp"
 #include "demoseg/core/error.hpp"
 #include "demoseg/sim/mockup.hpp"
@@ -129,4 +131,107 @@ TEST_CASE("an arm path through a tube is a collision, the parked arm is free", "
   CHECK(ex.collision);
   CHECK_FALSE(ex.what.empty());
   CHECK(robot.collisions() == 1);
+}
+
+namespace {
+// The loop's robot with the arm driven as demoseg_sim_youbot drives it for a ROS driver: out along the path,
+// into the wall along the approach, back out and back along the path, each leg streamed in steps of at most
+// `step` rad through SimRobot::moveArmToward. Everything else is the simulator's.
+class StreamedArm : public autonomy::RobotInterface {
+ public:
+  StreamedArm(autonomy::SimRobot& sim, double step) : sim_(sim), step_(step) {}
+  const robot::YoubotModel& model() const override { return sim_.model(); }
+  autonomy::Snapshot snapshot() override { return sim_.snapshot(); }
+  Pose odometryBase() const override { return sim_.odometryBase(); }
+  void moveBase(double dx, double dz, double dyaw) override { sim_.moveBase(dx, dz, dyaw); }
+  autonomy::ArmExecution executeArm(const std::vector<robot::JointVector>& path,
+                                    const std::vector<robot::JointVector>& approach) override {
+    std::vector<robot::JointVector> way(path);
+    way.insert(way.end(), approach.begin(), approach.end());
+    for (std::size_t i = approach.size(); i-- > 0;) way.push_back(i > 0 ? approach[i - 1] : path.back());
+    for (std::size_t i = path.size() - 1; i-- > 0;) way.push_back(path[i]);
+    autonomy::ArmExecution ex;
+    for (const auto& q : way) {
+      while ((sim_.arm() - q).norm() > 0) {
+        const auto s = sim_.moveArmToward(q, step_);
+        if (s.collision) {
+          ex.collision = true;
+          ex.completed = false;
+          ex.what = s.what;
+          sim_.recoverToPark();
+          return ex;
+        }
+      }
+    }
+    return ex;
+  }
+
+ private:
+  autonomy::SimRobot& sim_;
+  double step_;
+};
+}  // namespace
+
+TEST_CASE("an arm streamed state by state (as a ROS driver moves it) pushes what executeArm pushes",
+          "[autonomy][sim]") {
+  // The same closed loop twice on a small wall, once with executeArm's whole-motion check and once with the
+  // arm streamed through moveArmToward in 0.03 rad steps: the streamed stroke (contact from the bricks the tip
+  // enters, the push at the deepest point, the retraction checked too) must give the same world.
+  autonomy::SimRobotParams sp;
+  sp.seed = 2;
+  sp.wall.setWall(0.49, 0.315, Eigen::Vector3d(0.07, 0.045, 0.035));
+  autonomy::DemolitionParams dp;
+  dp.seed = 2;
+  autonomy::SimRobot whole(sp), streamed_sim(sp);
+  StreamedArm streamed(streamed_sim, 0.03);
+  const auto run = [&](autonomy::RobotInterface& r, const autonomy::SimRobot& truth) {
+    autonomy::DemolitionLoop loop(r, dp, &truth);
+    loop.onStep({}, false);
+    return loop.run();
+  };
+  const autonomy::DemolitionReport a = run(whole, whole), b = run(streamed, streamed_sim);
+  INFO(a.status << " / " << b.status << ": " << b.message);
+  CHECK(a.status == b.status);
+  for (const auto& st : b.steps) {
+    if (st.collision) {
+      INFO("first streamed collision, step " << st.step << ": " << st.collision_what);
+      CHECK_FALSE(st.collision);
+      break;
+    }
+  }
+  CHECK(streamed_sim.collisions() == whole.collisions());
+  CHECK(streamed_sim.demolishedBricks() == whole.demolishedBricks());
+  REQUIRE(streamed_sim.pushTips().size() == whole.pushTips().size());
+  REQUIRE(!whole.pushTips().empty());
+  for (std::size_t i = 0; i < whole.pushTips().size(); ++i) {
+    // The deepest streamed state is the approach's last waypoint, exactly.
+    CHECK((streamed_sim.pushTips()[i] - whole.pushTips()[i]).norm() < 1e-9);
+  }
+  CHECK(streamed_sim.trueProgress() == Approx(whole.trueProgress()).margin(1e-12));
+}
+
+TEST_CASE("a streamed arm that touches a tube stops there until it is put back at park", "[autonomy][sim]") {
+  autonomy::SimRobotParams sp;
+  sp.seed = 2;
+  autonomy::SimRobot robot(sp);
+  robot::JointVector down;
+  const double d = 3.14159265358979323846 / 180.0;
+  down << 170 * d, 155 * d, -56 * d, 102.5 * d, 167.5 * d;  // the tool's tip 0.17 m below the floor
+  autonomy::SimRobot::ArmStep s;
+  for (const auto& q : {robot::candlePose(), down}) {
+    for (int i = 0; i < 1000 && !s.collision && (robot.arm() - q).norm() > 0; ++i) s = robot.moveArmToward(q, 0.05);
+  }
+  REQUIRE(s.collision);
+  CHECK_FALSE(s.what.empty());
+  CHECK(robot.armStopped());
+  CHECK(robot.collisions() == 1);
+  // Stopped where it touched: short of the floor pose, and it refuses to go on.
+  const robot::JointVector at = robot.arm();
+  CHECK((at - down).norm() > 0.01);
+  robot.moveArmToward(down, 0.05);
+  CHECK((robot.arm() - at).norm() == 0);
+  robot.recoverToPark();
+  CHECK_FALSE(robot.armStopped());
+  CHECK((robot.arm() - robot::parkPose()).norm() == 0);
+  CHECK_THROWS_AS(robot.moveArmToward(robot::JointVector::Constant(std::nan("")), 0.05), ParameterError);
 }

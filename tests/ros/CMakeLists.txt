@@ -22,6 +22,23 @@ add_test(NAME "ros: loopback master: demoseg_node's planes, labels, dropped fram
 set_tests_properties("ros: loopback master: demoseg_node's planes, labels, dropped frames, bad input, master loss"
                      PROPERTIES LABELS "ros;loopback" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
+# `demoseg demolish --ros` against demoseg_sim_youbot (issue 10, item 3): a master, the simulated youBot and
+# the tool, all started and stopped by the test. Not under the sanitizers (label soak, which the ASan pass
+# leaves out): it runs in wall-clock time, and the arm's state-by-state checks under ASan would take most of
+# an hour; the Release pass runs it.
+if(TARGET demoseg_sim_youbot AND TARGET demoseg_tool)
+  add_executable(demoseg_ros_demolish_tests test_ros_demolish.cpp)
+  target_link_libraries(demoseg_ros_demolish_tests PRIVATE Catch2::Catch2 nlohmann_json::nlohmann_json)
+  target_compile_definitions(demoseg_ros_demolish_tests PRIVATE DEMOSEG_TOOL="$<TARGET_FILE:demoseg_tool>"
+                             DEMOSEG_SIM_YOUBOT="$<TARGET_FILE:demoseg_sim_youbot>" DEMOSEG_ROSMASTER="${DEMOSEG_ROSMASTER}")
+  demoseg_set_warnings(demoseg_ros_demolish_tests)
+  add_dependencies(demoseg_ros_demolish_tests demoseg_sim_youbot demoseg_tool)
+  add_test(NAME "ros: demolish --ros on the simulated youBot reaches the targets of the run without ROS (seed 1)"
+           COMMAND demoseg_ros_demolish_tests)
+  set_tests_properties("ros: demolish --ros on the simulated youBot reaches the targets of the run without ROS (seed 1)"
+                       PROPERTIES LABELS "ros;loopback;soak" TIMEOUT 1800 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+endif()
+
 # The tool's export-rosbag as a user runs it.
 set(_tool $<TARGET_FILE:demoseg_tool>)
 set(_scratch ${CMAKE_CURRENT_BINARY_DIR}/ros-scratch)

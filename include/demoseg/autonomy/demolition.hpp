@@ -232,6 +232,7 @@ struct DemolitionReport {
   /// designated primitive is not on the surveyed wall: nothing was pushed), "error"
   std::string status;
   std::string message;
+  bool device_error = false;  ///< status "error" from a DeviceError: the robot or its sensor failed
   ApproachLog approach;
   std::vector<SubtaskLog> subtasks;
   std::vector<StepLog> steps;

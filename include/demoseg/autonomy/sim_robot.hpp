@@ -26,6 +26,13 @@ struct SimRobotParams {
   robot::YoubotParams youbot;         ///< its T_base_camera is replaced by the wall scenario's mount
 };
 
+/// The scenario `demoseg demolish` and demoseg_sim_youbot build from their options: the mock-up (width and
+/// height 0), or a wall of `width_m` x `height_m` in bricks of `brick` (W, H, D; the mock-up's when null);
+/// `tubes` laid out from the seed (-1: the mock-up's 4 fixed tubes), `walled_in` hidden tubes. Throws
+/// ParameterError naming the option.
+SimRobotParams simWall(std::uint64_t seed, double width_m, double height_m, int tubes, int walled_in,
+                       const Eigen::Vector3d* brick = nullptr);
+
 class SimRobot : public RobotInterface, public GroundTruth {
  public:
   explicit SimRobot(const SimRobotParams& params);
@@ -51,6 +58,29 @@ class SimRobot : public RobotInterface, public GroundTruth {
   /// each walled-in tube of the wall (SimRobotParams::wall.walled_in_tubes) and a no-go region if asked. It
   /// reads the world as it is: use it while the robot stands still, before the next push.
   sim::DesignationEpisode designationEpisode(const sim::DesignationParams& params = {}, bool no_go_region = true) const;
+  // The robot driven as a ROS driver drives it (issue 10, item 3: demoseg_sim_youbot, the fake youBot driver):
+  // the base integrates velocity commands between stops, the arm follows position commands state by state.
+
+  /// The odometry's scale error of this run: the encoders report the wheels' motion times 1 + this.
+  double odometryScaleError() const;
+  /// Where the arm is (parked at the start).
+  const robot::JointVector& arm() const;
+  struct ArmStep {
+    bool collision = false;  ///< the arm touched something: it stays where it touched (a protective stop)
+    std::string what;        ///< as ArmExecution::what
+    bool pushed = false;     ///< a stroke into the face ended here and pushed (lastPush() has its outcome)
+  };
+  /// Moves the arm straight in joint space from arm() toward `q`, by at most `max_rad` (L2), checking every
+  /// state (SimRobotParams::arm_check_step_rad apart) against the true world as executeArm does. A stroke is
+  /// the tool's stay past the wall's face: the bricks under its tip are the contact (their touch is the push,
+  /// not a collision), and the push happens at the deepest point, when the tool starts back. Leaving park
+  /// starts a new arm motion (lastPush() is cleared). After a collision the arm refuses to move until
+  /// recoverToPark().
+  ArmStep moveArmToward(const robot::JointVector& q, double max_rad);
+  bool armStopped() const;  ///< stopped by a collision, waiting for recoverToPark()
+  /// The protective stop's recovery: the arm is put back at park (as executeArm assumes after a collision).
+  void recoverToPark();
+
   /// Where each push's tip went (world frame, the deepest point), for ground-truth checks.
   const std::vector<Eigen::Vector3d>& pushTips() const;
 

@@ -6,8 +6,7 @@
 // the published .msg definitions (src/youbot/msg) with Debian's gencpp, so they are wire-compatible with the
 // driver (a test checks the md5sums against the published ones).
 //
-// Not yet the autonomy's RobotInterface: that adapter (snapshots from demoseg_node's inputs, moveBase closed
-// on odom, executeArm on joint_states) is left undone; this is the layer it will drive.
+// youbot::RosRobot (ros_robot.hpp) drives the autonomy's closed loop through this layer.
 #include <mutex>
 #include <optional>
 #include <string>
@@ -57,6 +56,7 @@ class YoubotRos {
   /// The arm's five joints from the last joint_states (by name arm_joint_1..5), if all were present.
   std::optional<robot::JointVector> armJoints() const;
   std::size_t staleStops() const;  ///< times the base was stopped for stale odometry
+  std::size_t jointStatesReceived() const;  ///< joint_states messages so far
 
  private:
   void onOdom(const nav_msgs::Odometry::ConstPtr& m);
@@ -68,14 +68,15 @@ class YoubotRos {
   YoubotRosParams p_;
   ros::NodeHandle nh_;
   ros::Publisher cmd_vel_, arm_;
-  ros::Subscriber odom_sub_, joints_sub_;
-  ros::WallTimer timer_;
   mutable std::mutex mutex_;
   std::optional<nav_msgs::Odometry> odom_;
   ros::WallTime odom_received_;
   std::optional<sensor_msgs::JointState> joints_;
   bool moving_ = false;
-  std::size_t stale_stops_ = 0;
+  std::size_t stale_stops_ = 0, joint_states_ = 0;
+  // Last, so destroyed first: a callback of roscpp's spinner threads must not run into members already gone.
+  ros::Subscriber odom_sub_, joints_sub_;
+  ros::WallTimer timer_;
 };
 
 }  // namespace demoseg::youbot

@@ -18,6 +18,7 @@
 #include "demoseg/core/error.hpp"
 #include "demoseg/io/png.hpp"
 #include <nlohmann/json.hpp>
+#include "demolish_run.hpp"
 #include "progress.hpp"
 
 namespace demoseg::tool {
@@ -72,6 +73,66 @@ void writeDesignationJson(const std::string& path, const autonomy::DesignationRu
 }
 }  // namespace
 
+void prepareRunFolder(const std::string& out) {
+  std::filesystem::create_directories(out + "/steps");
+  // A page serving this folder (demoseg serve) must not show an earlier run's steps as this one's, nor take
+  // its summary.json for this run's end.
+  for (const auto& e : std::filesystem::directory_iterator(out + "/steps")) {
+    if (e.path().filename().string().rfind("step_", 0) == 0) std::filesystem::remove(e.path());
+  }
+  for (const char* name : {"summary.json", "log.json", "final.png", "final.pcd", "final.json", "designation.json"}) {
+    std::filesystem::remove(out + "/" + name);
+  }
+}
+
+DemolishRun runDemolition(autonomy::DemolitionLoop& loop, const autonomy::GroundTruth* truth,
+                          const DemolishRunOptions& o) {
+  // With ground truth the bar counts bricks; a real robot has only its own progress estimate.
+  ProgressBar bar("demolish", truth ? std::size_t(truth->removableBricks()) : 100);
+  loop.onStep(
+      [&](const autonomy::StepLog& s) {
+        if (o.step_views && !s.view.empty()) {
+          char name[64];
+          std::snprintf(name, sizeof name, "/steps/step_%03d.png", s.step);
+          io::writePngRgb(o.out + name, s.view);
+          std::snprintf(name, sizeof name, "step_%03d", s.step);
+          autonomy::writeScene(o.out + "/steps", name, s.scene, &s, s.progress, s.true_progress);
+        }
+        if (!o.quiet) {
+          char note[96];
+          std::snprintf(note, sizeof note, "push %d, progress %.1f %%", s.step + 1, 100 * s.progress);
+          bar.update(truth ? std::size_t(truth->demolishedBricks()) : std::size_t(100 * s.progress), note);
+        }
+      },
+      o.step_views);
+  DemolishRun r;
+  r.rep = loop.run();
+  bar.done();
+  r.sum = autonomy::summarize(r.rep, truth);
+  autonomy::writeRunFolder(o.out, r.rep, r.sum, o.title);
+  return r;
+}
+
+int finishDemolition(const DemolishRun& r, const std::string& out) {
+  const autonomy::DemolitionSummary& sum = r.sum;
+  std::printf("demolish: %s (%s); %d pushes, %d/%d removable bricks demolished (%.1f %%), %d collisions, "
+              "progress %.1f %% (true %.1f %%, max error %.2f pp), push area error max %.1f %%, step %.0f ms "
+              "median -> %s\n",
+              sum.status.c_str(), sum.message.c_str(), sum.steps, sum.demolished_bricks, sum.removable_bricks,
+              100 * sum.demolished_fraction, sum.collisions, 100 * sum.progress, 100 * sum.true_progress,
+              sum.progress_error_max_pp, sum.push_area_error_max_pct, sum.step_time_median_ms, out.c_str());
+  if (r.rep.status == "error" && r.rep.device_error) throw DeviceError(r.rep.message);  // exit 6
+  if (r.rep.status == "error") throw Error(r.rep.message);
+  return r.rep.status == "done" ? 0 : 4;
+}
+
+#ifndef DEMOSEG_HAVE_YOUBOT_ROS
+int demolishOverRos(const std::string&, std::uint64_t, const Eigen::Vector3d&, const DemolishRunOptions&) {
+  throw ParameterError("--ros: this demoseg was built without demoseg::youbot (ROS 1 and Debian's gencpp: "
+                       "scripts/install-deps.sh, then configure with -DDEMOSEG_WITH_YOUBOT=ON)");
+}
+#endif
+
 void addDemolish(CLI::App& app, Runner& run) {
   auto* cmd = app.add_subcommand("demolish", "Run the closed-loop autonomous demolition on the simulated youBot: "
                                              "approach, survey, plan, push, verify by change detection");
@@ -81,7 +142,7 @@ void addDemolish(CLI::App& app, Runner& run) {
     double wall_width = 0, wall_height = 0;
     std::vector<double> brick;
     int tubes = -1, walled_in = -1;
-    bool designation = false, tubes_only = false, no_step_views = false, quiet = false;
+    bool designation = false, tubes_only = false, no_step_views = false, quiet = false, ros = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--scenario", o->scenario, "scenario (mockup)")->capture_default_str();
@@ -100,41 +161,42 @@ void addDemolish(CLI::App& app, Runner& run) {
   cmd->add_flag("--tubes-only", o->tubes_only, "with --designation: designate the walled-in tubes, no no-go region");
   cmd->add_flag("--no-step-views", o->no_step_views, "skip the per-step augmented PNGs and 3D scenes (steps/step_NNN.{png,pcd,json})");
   cmd->add_flag("--quiet", o->quiet, "print only the summary line");
+  auto* ros = cmd->add_flag("--ros", o->ros,
+                            "run the loop over ROS 1 on the youBot driver's topics and a camera's organized cloud (a "
+                            "real youBot, or demoseg_sim_youbot); the wall is what the camera sees (docs/ros.md)");
+  for (const char* opt : {"--scenario", "--wall-width", "--wall-height", "--tubes", "--walled-in", "--designation",
+                          "--tubes-only"}) {
+    ros->excludes(cmd->get_option(opt));
+  }
   cmd->callback([&run, o] {
     run = [o] {
+      if (o->ros) {
+        const sim::MockupParams mock;  // the masonry unit, known to the crew
+        Eigen::Vector3d brick(mock.brick_width_m, mock.brick_height_m, mock.brick_depth_m);
+        if (!o->brick.empty()) brick = Eigen::Vector3d(o->brick[0], o->brick[1], o->brick[2]);
+        return demolishOverRos(o->out, o->seed, brick, {o->out, "ROS, seed " + std::to_string(o->seed),
+                                                        !o->no_step_views, o->quiet});
+      }
       if (o->scenario != "mockup") {
         throw ParameterError("--scenario: the closed loop runs on \"mockup\" walls, not \"" + o->scenario + "\"");
       }
-      autonomy::SimRobotParams sp;
-      sp.seed = o->seed;
       if (o->tubes < -1) throw ParameterError("--tubes: must be >= 0");
-      sp.wall.tube_count = o->tubes;
       if (o->walled_in < -1) throw ParameterError("--walled-in: must be >= 0");
-      sp.wall.walled_in_tubes = o->walled_in >= 0 ? o->walled_in : (o->designation ? 1 : 0);
-      if (o->designation && sp.wall.walled_in_tubes == 0) {
+      const int walled_in = o->walled_in >= 0 ? o->walled_in : (o->designation ? 1 : 0);
+      if (o->designation && walled_in == 0) {
         throw ParameterError("--designation: the wall has no walled-in tube to designate (--walled-in 0)");
       }
-      Eigen::Vector3d brick(sp.wall.brick_width_m, sp.wall.brick_height_m, sp.wall.brick_depth_m);
-      if (!o->brick.empty()) brick = Eigen::Vector3d(o->brick[0], o->brick[1], o->brick[2]);
-      if (o->wall_width > 0 || o->wall_height > 0 || !o->brick.empty()) {
-        const double w = o->wall_width > 0 ? o->wall_width : sp.wall.bricks_per_course * sp.wall.brick_width_m;
-        const double h = o->wall_height > 0 ? o->wall_height : sp.wall.courses * sp.wall.brick_height_m;
-        sp.wall.setWall(w, h, brick);
-      }
+      std::optional<Eigen::Vector3d> brick_opt;
+      if (!o->brick.empty()) brick_opt = Eigen::Vector3d(o->brick[0], o->brick[1], o->brick[2]);
+      const autonomy::SimRobotParams sp = autonomy::simWall(o->seed, o->wall_width, o->wall_height, o->tubes,
+                                                            walled_in, brick_opt ? &*brick_opt : nullptr);
+      const Eigen::Vector3d brick(sp.wall.brick_width_m, sp.wall.brick_height_m, sp.wall.brick_depth_m);
       autonomy::SimRobot robot(sp);
       autonomy::DemolitionParams dp;
       dp.brick_size_m = brick;  // the masonry unit is known to the crew
       dp.seed = o->seed;
       autonomy::DemolitionLoop loop(robot, dp, &robot);
-      std::filesystem::create_directories(o->out + "/steps");
-      // A page serving this folder (demoseg serve) must not show an earlier run's steps as this one's, nor take
-      // its summary.json for this run's end.
-      for (const auto& e : std::filesystem::directory_iterator(o->out + "/steps")) {
-        if (e.path().filename().string().rfind("step_", 0) == 0) std::filesystem::remove(e.path());
-      }
-      for (const char* name : {"summary.json", "log.json", "final.png", "final.pcd", "final.json", "designation.json"}) {
-        std::filesystem::remove(o->out + "/" + name);
-      }
+      prepareRunFolder(o->out);
       std::optional<autonomy::DesignationRun> designation;
       std::optional<sim::DesignationEpisode> episode;
       if (o->designation) {
@@ -145,29 +207,10 @@ void addDemolish(CLI::App& app, Runner& run) {
           loop.addDesignated(designation->designated);
         });
       }
-      ProgressBar bar("demolish", std::size_t(robot.removableBricks()));
-      loop.onStep(
-          [&](const autonomy::StepLog& s) {
-            if (!o->no_step_views && !s.view.empty()) {
-              char name[64];
-              std::snprintf(name, sizeof name, "/steps/step_%03d.png", s.step);
-              io::writePngRgb(o->out + name, s.view);
-              std::snprintf(name, sizeof name, "step_%03d", s.step);
-              autonomy::writeScene(o->out + "/steps", name, s.scene, &s, s.progress, s.true_progress);
-            }
-            if (!o->quiet) {
-              char note[96];
-              std::snprintf(note, sizeof note, "push %d, progress %.1f %%", s.step + 1, 100 * s.progress);
-              bar.update(std::size_t(robot.demolishedBricks()), note);
-            }
-          },
-          !o->no_step_views);
-      const autonomy::DemolitionReport rep = loop.run();
-      bar.done();
-      const autonomy::DemolitionSummary sum = autonomy::summarize(rep, &robot);
       std::ostringstream title;
       title << o->scenario << ", seed " << o->seed;
-      autonomy::writeRunFolder(o->out, rep, sum, title.str());
+      const DemolishRun r = runDemolition(loop, &robot, {o->out, title.str(), !o->no_step_views, o->quiet});
+      const autonomy::DemolitionReport& rep = r.rep;
       if (designation) writeDesignationJson(o->out + "/designation.json", *designation, *episode, rep, robot);
       if (designation) {
         double worst = 0;
@@ -180,14 +223,7 @@ void addDemolish(CLI::App& app, Runner& run) {
         std::printf("demolish: %d walled-in tube(s), not designated: %d pushes in front of one\n",
                     sp.wall.walled_in_tubes, robot.walledInPushes());
       }
-      std::printf("demolish: %s (%s); %d pushes, %d/%d removable bricks demolished (%.1f %%), %d collisions, "
-                  "progress %.1f %% (true %.1f %%, max error %.2f pp), push area error max %.1f %%, step %.0f ms "
-                  "median -> %s\n",
-                  sum.status.c_str(), sum.message.c_str(), sum.steps, sum.demolished_bricks, sum.removable_bricks,
-                  100 * sum.demolished_fraction, sum.collisions, 100 * sum.progress, 100 * sum.true_progress,
-                  sum.progress_error_max_pp, sum.push_area_error_max_pct, sum.step_time_median_ms, o->out.c_str());
-      if (rep.status == "error") throw Error(rep.message);
-      return rep.status == "done" ? 0 : 4;
+      return finishDemolition(r, o->out);
     };
   });
 }
