@@ -11,6 +11,24 @@
 
 namespace demoseg::ros1 {
 
+sensor_msgs::PointCloud2 organizedCloud(int width, int height, bool with_rgb) {
+  sensor_msgs::PointCloud2 m;
+  sensor_msgs::PointCloud2Modifier mod(m);
+  if (with_rgb) {
+    mod.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z",
+                             1, sensor_msgs::PointField::FLOAT32, "rgb", 1, sensor_msgs::PointField::FLOAT32);
+  } else {
+    // Not setPointCloud2FieldsByString("xyz"): it pads points to 16 bytes.
+    mod.setPointCloud2Fields(3, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z",
+                             1, sensor_msgs::PointField::FLOAT32);
+  }
+  mod.resize(static_cast<std::size_t>(width) * height);
+  m.height = static_cast<std::uint32_t>(height);  // resize() makes one row
+  m.width = static_cast<std::uint32_t>(width);
+  m.row_step = m.point_step * m.width;
+  return m;
+}
+
 sensor_msgs::PointCloud2 depthCloud(const DepthImage& depth, const RgbImage& rgb, const CameraIntrinsics& camera) {
   if (depth.width != camera.width || depth.height != camera.height)
     throw ParameterError("depthCloud: the depth image is " + std::to_string(depth.width) + "x" +
@@ -19,20 +37,7 @@ sensor_msgs::PointCloud2 depthCloud(const DepthImage& depth, const RgbImage& rgb
   const bool with_rgb = !rgb.data.empty();
   if (with_rgb && (rgb.width != depth.width || rgb.height != depth.height))
     throw ParameterError("depthCloud: the RGB image is not the depth image's size");
-  sensor_msgs::PointCloud2 m;
-  sensor_msgs::PointCloud2Modifier mod(m);
-  if (with_rgb) {
-    mod.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z",
-                             1, sensor_msgs::PointField::FLOAT32, "rgb", 1, sensor_msgs::PointField::FLOAT32);
-  } else {
-    mod.setPointCloud2Fields(3, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z",
-                             1, sensor_msgs::PointField::FLOAT32);
-  }
-  const std::size_t n = static_cast<std::size_t>(depth.width) * depth.height;
-  mod.resize(n);
-  m.height = static_cast<std::uint32_t>(depth.height);  // resize() makes one row
-  m.width = static_cast<std::uint32_t>(depth.width);
-  m.row_step = m.point_step * m.width;
+  sensor_msgs::PointCloud2 m = organizedCloud(depth.width, depth.height, with_rgb);
   m.is_dense = false;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   sensor_msgs::PointCloud2Iterator<float> x(m, "x"), y(m, "y"), z(m, "z");

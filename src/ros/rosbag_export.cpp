@@ -12,6 +12,7 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include "demoseg/core/error.hpp"
+#include "demoseg/ros/depth_cloud.hpp"
 #include "demoseg/ros/frame_processor.hpp"
 
 namespace demoseg::ros1 {
@@ -19,20 +20,7 @@ namespace {
 
 template <typename PointT>
 sensor_msgs::PointCloud2 toCloud(const pcl::PointCloud<PointT>& pc, bool with_rgb) {
-  sensor_msgs::PointCloud2 m;
-  sensor_msgs::PointCloud2Modifier mod(m);
-  if (with_rgb) {
-    mod.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z",
-                             1, sensor_msgs::PointField::FLOAT32, "rgb", 1, sensor_msgs::PointField::FLOAT32);
-  } else {
-    // Not setPointCloud2FieldsByString("xyz"): it pads points to 16 bytes.
-    mod.setPointCloud2Fields(3, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z",
-                             1, sensor_msgs::PointField::FLOAT32);
-  }
-  mod.resize(pc.size());
-  m.height = pc.height;
-  m.width = pc.width;
-  m.row_step = m.point_step * m.width;
+  sensor_msgs::PointCloud2 m = organizedCloud(static_cast<int>(pc.width), static_cast<int>(pc.height), with_rgb);
   m.is_dense = pc.is_dense;
   sensor_msgs::PointCloud2Iterator<float> x(m, "x"), y(m, "y"), z(m, "z");
   for (std::size_t i = 0; i < pc.size(); ++i, ++x, ++y, ++z) {

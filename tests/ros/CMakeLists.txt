@@ -57,3 +57,16 @@ add_test(NAME "ros: tool: export-rosbag to an unwritable path is an output error
                  -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
 set_tests_properties("ros: tool: export-rosbag of a missing dataset is an input error"
                      "ros: tool: export-rosbag to an unwritable path is an output error" PROPERTIES LABELS "ros;tool")
+
+# demolish --ros as a user runs it wrong: no master, and the simulator's wall options (the wall is the camera's).
+if(TARGET demoseg_sim_youbot AND TARGET demoseg_tool)
+  add_test(NAME "ros: tool: demolish --ros without a ROS master is a device error"
+           COMMAND ${CMAKE_COMMAND} -DCMD=${_tool} "-DARGS=demolish;--ros;--out;${_scratch}/no-master" -DEXPECT_RC=6
+                   "-DEXPECT_ERR=no ROS master at http://127.0.0.1:9" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+  set_tests_properties("ros: tool: demolish --ros without a ROS master is a device error" PROPERTIES LABELS "ros;tool"
+                       ENVIRONMENT "ROS_MASTER_URI=http://127.0.0.1:9;ROS_IP=127.0.0.1;ROS_LOG_DIR=${_scratch};ROS_HOME=${_scratch}")
+  add_test(NAME "ros: tool: demolish --ros refuses the simulator's wall options"
+           COMMAND ${CMAKE_COMMAND} -DCMD=${_tool} "-DARGS=demolish;--ros;--wall-width;0.5;--out;${_scratch}/wall"
+                   -DEXPECT_RC=2 "-DEXPECT_ERR=--wall-width excludes --ros" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
+  set_tests_properties("ros: tool: demolish --ros refuses the simulator's wall options" PROPERTIES LABELS "ros;tool")
+endif()

@@ -20,6 +20,7 @@
 
 #include "demoseg/core/error.hpp"
 #include "demoseg/io/dataset.hpp"
+#include "demoseg/ros/depth_cloud.hpp"
 #include "demoseg/ros/frame_processor.hpp"
 #include "demoseg/ros/rosbag_export.hpp"
 #include "demoseg/segmentation/propagator.hpp"
@@ -313,4 +314,49 @@ TEST_CASE("a first cloud with no wall is an error status and the next cloud star
   const auto progress = nlohmann::json::parse(node.progressJson());
   CHECK(progress["rejected"] == 1);
   CHECK(progress["last_status"] == "error");
+}
+
+TEST_CASE("a depth image through an organized PointCloud2 and back is the same image, RGB included", "[ros]") {
+  // demoseg_sim_youbot publishes the simulator's depth as a Kinect driver's cloud and demolish --ros reads it
+  // back: every raw value 1..65535 (float32 keeps 24 bits, so rounding z * scale recovers d) and no reading.
+  CameraIntrinsics cam;
+  cam.width = 256;
+  cam.height = 257;
+  cam.fx = cam.fy = 300;
+  cam.cx = 127.5;
+  cam.cy = 128;
+  DepthImage d(cam.width, cam.height);
+  RgbImage rgb(cam.width, cam.height, 3);
+  for (std::size_t i = 0; i < d.data.size(); ++i) {
+    d.data[i] = static_cast<std::uint16_t>(i % 65536);  // 0 (no reading) to 65535, each value once at least
+    for (int c = 0; c < 3; ++c) rgb.data[3 * i + c] = static_cast<std::uint8_t>((i * (c + 7)) & 0xFF);
+  }
+  const sensor_msgs::PointCloud2 cloud = ros1::depthCloud(d, rgb, cam);
+  CHECK(cloud.height == 257);
+  CHECK(ros1::checkCloud(cloud, cam).empty());
+  // The points are the camera's back-projection.
+  sensor_msgs::PointCloud2ConstIterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
+  x += 1000 * 256 % d.data.size();
+  y += 1000 * 256 % d.data.size();
+  z += 1000 * 256 % d.data.size();
+  const std::size_t i = 1000 * 256 % d.data.size();
+  const int u = int(i % 256), v = int(i / 256);
+  CHECK(*z == Approx(d.data[i] / cam.depth_scale).epsilon(1e-7));
+  CHECK(*x == Approx((u - cam.cx) * *z / cam.fx).epsilon(1e-6));
+  CHECK(*y == Approx((v - cam.cy) * *z / cam.fy).epsilon(1e-6));
+  RgbImage back_rgb;
+  const DepthImage back = ros1::cloudDepth(cloud, cam, &back_rgb);
+  CHECK(back.data == d.data);
+  CHECK(back_rgb.data == rgb.data);
+  // Without RGB: no rgb field, and an empty image back.
+  const sensor_msgs::PointCloud2 bare = ros1::depthCloud(d, RgbImage{}, cam);
+  CHECK(bare.point_step == 12);
+  RgbImage none;
+  CHECK(ros1::cloudDepth(bare, cam, &none).data == d.data);
+  CHECK(none.empty());
+  // A cloud of another camera is refused with checkCloud's reason.
+  CameraIntrinsics other = cam;
+  other.width = 320;
+  CHECK_THROWS_WITH(ros1::cloudDepth(cloud, other), Catch::Contains("the cloud is 256x257, the camera 320x257"));
+  CHECK_THROWS_AS(ros1::depthCloud(d, rgb, other), ParameterError);
 }

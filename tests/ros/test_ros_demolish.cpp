@@ -115,6 +115,12 @@ TEST_CASE("demolish --ros with no camera or driver on the master says what is si
   CHECK(rc == 6);
   CHECK(log.find("no CameraInfo on /camera/depth_registered/camera_info") != std::string::npos);
   CHECK(s < 30);  // the 10 s wait, not a hang
+  // The simulated driver refuses a parameter out of its domain by name (FATAL, exit 2).
+  const int sim_rc = runToEnd({DEMOSEG_SIM_YOUBOT, "__name:=demoseg_sim_youbot", "_arm_speed_rad_s:=-1"},
+                              g_dir + "/silent/sim.log", 30, &s);
+  INFO(readText(g_dir + "/silent/sim.log"));
+  CHECK(sim_rc == 2);
+  CHECK(readText(g_dir + "/silent/sim.log").find("~arm_speed_rad_s must be > 0") != std::string::npos);
 }
 
 TEST_CASE("the youBot driver dying mid-run ends the loop with an error naming what went silent, not a hang",

@@ -13,6 +13,7 @@
 #include <ros/ros.h>
 
 #include "demoseg/core/error.hpp"
+#include "demoseg/youbot/ros_robot.hpp"
 #include "demoseg/youbot/youbot_ros.hpp"
 #include "../ros/loopback.hpp"
 
@@ -45,6 +46,52 @@ TEST_CASE("a JointPositions command round-trips through roscpp's serialization",
     CHECK(back.positions[j].value == q[j]);
     CHECK(back.positions[j].timeStamp == ros::Time(12, 500));
   }
+}
+
+TEST_CASE("REP 103 poses and the library's axes convert both ways", "[youbot]") {
+  // A base 1 m forward and 0.5 m to the left in odom, turned 30 deg counter-clockwise (seen from above).
+  Pose ros = Pose::Identity();
+  ros.translation() = Eigen::Vector3d(1.0, 0.5, 0.0);
+  ros.linear() = Eigen::AngleAxisd(30 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Pose lib = youbot::fromRep103(ros);
+  // Library: x right, y down, z forward: 1 m forward is z = 1, 0.5 m left is x = -0.5; counter-clockwise
+  // from above turns forward (+z) toward the left (-x): yaw about +y (down) of -30 deg.
+  CHECK(lib.translation().isApprox(Eigen::Vector3d(-0.5, 0.0, 1.0), 1e-12));
+  const Eigen::Vector3d fwd = lib.linear() * Eigen::Vector3d::UnitZ();
+  CHECK(fwd.x() == Approx(-std::sin(30 * M_PI / 180)));
+  CHECK(fwd.z() == Approx(std::cos(30 * M_PI / 180)));
+  CHECK(fwd.y() == Approx(0).margin(1e-12));
+  CHECK(youbot::toRep103(lib).matrix().isApprox(ros.matrix(), 1e-12));
+}
+
+TEST_CASE("a simulator's truth message is parsed, and a malformed one is refused by field", "[youbot]") {
+  const std::string good = R"({"stamp": 12.5, "last_push": {"pushed": 2, "fallen": 1, "blocked": 0, "walled_in": 0,
+    "removed_area_m2": 0.0063}, "true_progress": 0.25, "base": [0.1, -0.8, 0.05], "wall_plane": [0, 0, -1, 0],
+    "removable_bricks": 57, "demolished_bricks": 9, "collisions": 0, "walled_in_pushes": 0})";
+  const auto s = youbot::RosSimTruth::parse(good);
+  CHECK(s.stamp == 12.5);
+  CHECK(s.last.pushed == 2);
+  CHECK(s.last.removed_area_m2 == Approx(0.0063));
+  CHECK(s.base.translation().isApprox(Eigen::Vector3d(0.1, 0, -0.8)));
+  CHECK(s.removable == 57);
+  CHECK_THROWS_WITH(youbot::RosSimTruth::parse(R"({"stamp": 1})"), Catch::Contains("last_push"));
+  CHECK_THROWS_AS(youbot::RosSimTruth::parse("not json"), DataError);
+  std::string short_base = good;
+  short_base.replace(short_base.find("[0.1, -0.8, 0.05]"), 17, "[0.1]");
+  CHECK_THROWS_WITH(youbot::RosSimTruth::parse(short_base), Catch::Contains("'base' must hold x, z, yaw"));
+}
+
+TEST_CASE("the ROS robot's parameters are checked by name", "[youbot]") {
+  youbot::RosRobotParams p;
+  CHECK_NOTHROW(p.validate());
+  p.max_linear_mps = 0;
+  CHECK_THROWS_WITH(p.validate(), Catch::Contains("max_linear_mps"));
+  p = {};
+  p.arm_blend_rad = 0.001;
+  CHECK_THROWS_WITH(p.validate(), Catch::Contains("arm_blend_rad"));
+  p = {};
+  p.cloud_topic.clear();
+  CHECK_THROWS_AS(p.validate(), ParameterError);
 }
 
 TEST_CASE("arm commands are clamped to the driver's joint limits", "[youbot]") {

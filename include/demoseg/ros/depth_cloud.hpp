@@ -12,6 +12,9 @@
 
 namespace demoseg::ros1 {
 
+/// An organized cloud of `width` x `height` points with float32 x, y, z (no padding) and, if asked, a packed
+/// float32 `rgb` (the openni convention), zero-filled.
+sensor_msgs::PointCloud2 organizedCloud(int width, int height, bool with_rgb);
 /// `rgb` may be empty (then no rgb field).
 sensor_msgs::PointCloud2 depthCloud(const DepthImage& depth, const RgbImage& rgb, const CameraIntrinsics& camera);
 /// The cloud's z as raw depth (0 where z is NaN, not positive or out of the raw range) and its rgb field, if
