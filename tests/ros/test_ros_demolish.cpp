@@ -103,6 +103,40 @@ TEST_CASE("demolish --ros on the simulated youBot reaches the targets of the run
                << " pp, " << ros_s << " s");
 }
 
+TEST_CASE("over ROS a push into a walled-in tube stops the arm, and the robot reports it as a blocked motion",
+          "[ros][demolish]") {
+  // The mock-up with one walled-in tube nobody designated: without ROS seed 1 hits it from its 6th push on.
+  // The simulated driver stops the arm where the tool met the tube; the robot sees joint_states stop short of
+  // its command and reports a collision, then commands park. Every collision the simulator counts must be
+  // one the robot saw, and vice versa.
+  fs::create_directories(g_dir + "/walled");
+  test::LoopbackMaster master(DEMOSEG_ROSMASTER, g_dir + "/walled");
+  test::Child sim({DEMOSEG_SIM_YOUBOT, "__name:=demoseg_sim_youbot", "_seed:=1", "_walled_in:=1",
+                   "_arm_speed_rad_s:=4.0"},
+                  g_dir + "/walled/sim.log");
+  double s = 0;
+  const int rc = runToEnd({DEMOSEG_TOOL, "demolish", "--ros", "--seed", "1", "--max-pushes", "14", "--no-step-views",
+                           "--out", g_dir + "/walled/run"},
+                          g_dir + "/walled/tool.log", 600, &s);
+  const std::string log = readText(g_dir + "/walled/tool.log");
+  INFO(log);
+  CHECK(rc == 4);  // stopped at --max-pushes
+  const nlohmann::json sum = readJson(g_dir + "/walled/run/summary.json");
+  CHECK(sum.at("status") == "max_pushes");
+  const int collisions = sum.at("collisions").get<int>();
+  CHECK(collisions >= 1);
+  CHECK(sum.at("walled_in_pushes").get<int>() == collisions);
+  const auto at = log.find(" blocked)");
+  REQUIRE(at != std::string::npos);
+  const auto from = log.rfind(' ', at - 1);
+  CHECK(std::stoi(log.substr(from + 1, at - from - 1)) == collisions);
+  // The loop logged each one as its step's collision.
+  const nlohmann::json steps = readJson(g_dir + "/walled/run/log.json").at("steps");
+  int logged = 0;
+  for (const auto& st : steps) logged += st.value("collision", false) ? 1 : 0;
+  CHECK(logged == collisions);
+}
+
 TEST_CASE("demolish --ros with no camera or driver on the master says what is silent and exits as a device error",
           "[ros][demolish]") {
   fs::create_directories(g_dir + "/silent");

@@ -127,7 +127,7 @@ int finishDemolition(const DemolishRun& r, const std::string& out) {
 }
 
 #ifndef DEMOSEG_HAVE_YOUBOT_ROS
-int demolishOverRos(const std::string&, std::uint64_t, const Eigen::Vector3d&, const DemolishRunOptions&) {
+int demolishOverRos(const std::string&, std::uint64_t, const Eigen::Vector3d&, int, const DemolishRunOptions&) {
   throw ParameterError("--ros: this demoseg was built without demoseg::youbot (ROS 1 and Debian's gencpp: "
                        "scripts/install-deps.sh, then configure with -DDEMOSEG_WITH_YOUBOT=ON)");
 }
@@ -141,7 +141,7 @@ void addDemolish(CLI::App& app, Runner& run) {
     std::uint64_t seed = 1;
     double wall_width = 0, wall_height = 0;
     std::vector<double> brick;
-    int tubes = -1, walled_in = -1;
+    int tubes = -1, walled_in = -1, max_pushes = 0;
     bool designation = false, tubes_only = false, no_step_views = false, quiet = false, ros = false;
   };
   auto o = std::make_shared<Options>();
@@ -161,6 +161,9 @@ void addDemolish(CLI::App& app, Runner& run) {
   cmd->add_flag("--tubes-only", o->tubes_only, "with --designation: designate the walled-in tubes, no no-go region");
   cmd->add_flag("--no-step-views", o->no_step_views, "skip the per-step augmented PNGs and 3D scenes (steps/step_NNN.{png,pcd,json})");
   cmd->add_flag("--quiet", o->quiet, "print only the summary line");
+  cmd->add_option("--max-pushes", o->max_pushes,
+                  "stop after this many pushes (status max_pushes, exit 4; default 0: three per brick of the surveyed wall)")
+      ->check(CLI::NonNegativeNumber);
   auto* ros = cmd->add_flag("--ros", o->ros,
                             "run the loop over ROS 1 on the youBot driver's topics and a camera's organized cloud (a "
                             "real youBot, or demoseg_sim_youbot); the wall is what the camera sees (docs/ros.md)");
@@ -174,8 +177,8 @@ void addDemolish(CLI::App& app, Runner& run) {
         const sim::MockupParams mock;  // the masonry unit, known to the crew
         Eigen::Vector3d brick(mock.brick_width_m, mock.brick_height_m, mock.brick_depth_m);
         if (!o->brick.empty()) brick = Eigen::Vector3d(o->brick[0], o->brick[1], o->brick[2]);
-        return demolishOverRos(o->out, o->seed, brick, {o->out, "ROS, seed " + std::to_string(o->seed),
-                                                        !o->no_step_views, o->quiet});
+        return demolishOverRos(o->out, o->seed, brick, o->max_pushes,
+                               {o->out, "ROS, seed " + std::to_string(o->seed), !o->no_step_views, o->quiet});
       }
       if (o->scenario != "mockup") {
         throw ParameterError("--scenario: the closed loop runs on \"mockup\" walls, not \"" + o->scenario + "\"");
@@ -195,6 +198,7 @@ void addDemolish(CLI::App& app, Runner& run) {
       autonomy::DemolitionParams dp;
       dp.brick_size_m = brick;  // the masonry unit is known to the crew
       dp.seed = o->seed;
+      dp.max_pushes = o->max_pushes;
       autonomy::DemolitionLoop loop(robot, dp, &robot);
       prepareRunFolder(o->out);
       std::optional<autonomy::DesignationRun> designation;

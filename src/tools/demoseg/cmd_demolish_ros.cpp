@@ -14,7 +14,7 @@
 
 namespace demoseg::tool {
 
-int demolishOverRos(const std::string& out, std::uint64_t seed, const Eigen::Vector3d& brick,
+int demolishOverRos(const std::string& out, std::uint64_t seed, const Eigen::Vector3d& brick, int max_pushes,
                     const DemolishRunOptions& o) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // ROS logs and ours interleave in order in a log file
   ros::M_string remappings;
@@ -42,6 +42,7 @@ int demolishOverRos(const std::string& out, std::uint64_t seed, const Eigen::Vec
   autonomy::DemolitionParams dp;
   dp.brick_size_m = brick;
   dp.seed = seed;
+  dp.max_pushes = max_pushes;
   autonomy::DemolitionLoop loop(robot, dp, sim ? &truth : nullptr);
   prepareRunFolder(out);
   const DemolishRun r = runDemolition(loop, sim ? &truth : nullptr, o);

@@ -31,7 +31,7 @@ int finishDemolition(const DemolishRun& r, const std::string& out);
 /// `demoseg demolish --ros` (cmd_demolish_ros.cpp): the loop on youbot::RosRobot, with the simulator's truth
 /// from demoseg_sim/truth when a simulator publishes it. Without demoseg::youbot it throws ParameterError
 /// saying how to build it.
-int demolishOverRos(const std::string& out, std::uint64_t seed, const Eigen::Vector3d& brick,
+int demolishOverRos(const std::string& out, std::uint64_t seed, const Eigen::Vector3d& brick, int max_pushes,
                     const DemolishRunOptions& o);
 
 }  // namespace demoseg::tool
