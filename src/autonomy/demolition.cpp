@@ -1354,6 +1354,16 @@ struct DemolitionLoop::Impl {
   }
 };
 
+std::vector<robot::JointVector> armRoundTrip(const std::vector<robot::JointVector>& path,
+                                             const std::vector<robot::JointVector>& approach) {
+  std::vector<robot::JointVector> way(path);
+  if (path.empty()) return way;
+  way.insert(way.end(), approach.begin(), approach.end());
+  for (std::size_t i = approach.size(); i-- > 0;) way.push_back(i > 0 ? approach[i - 1] : path.back());
+  for (std::size_t i = path.size() - 1; i-- > 0;) way.push_back(path[i]);
+  return way;
+}
+
 DemolitionLoop::DemolitionLoop(RobotInterface& robot, DemolitionParams params, const GroundTruth* truth)
     : impl_(std::make_unique<Impl>(robot, std::move(params), truth)) {}
 DemolitionLoop::~DemolitionLoop() = default;

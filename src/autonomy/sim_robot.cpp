@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "demoseg/core/error.hpp"
 #include "demoseg/robot/collision.hpp"
@@ -10,14 +11,6 @@ namespace demoseg::autonomy {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-
-// Joint-space states from a to b, every `step` rad (L2), b included.
-void interpolate(const robot::JointVector& a, const robot::JointVector& b, double step,
-                 std::vector<robot::JointVector>& out) {
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-  for (int i = 1; i < n; ++i) out.push_back(a + (b - a) * (double(i) / n));
-  out.push_back(b);  // exactly: a + (b - a) need not round to b, and a streamed arm must arrive at park
-}
 
 robot::Box brickBox(const sim::Brick& b) {
   robot::Box box;
@@ -44,9 +37,16 @@ struct SimRobot::Impl {
   struct Stroke {
     bool active = false, pushed = false;
     std::vector<int> contact;
-    double deepest = 0;
+    double deepest = -std::numeric_limits<double>::infinity();  ///< the tip's deepest z (into the wall)
     Eigen::Vector3d tip = Eigen::Vector3d::Zero(), entry = Eigen::Vector3d::Zero();
   } stroke;
+
+  // A new streamed arm motion (or after the protective stop): no stroke, checkers rebuilt for the world now.
+  void startArmMotion() {
+    stroke = Stroke{};
+    rest.reset();
+    at_contact.reset();
+  }
   // Checkers for the streamed arm, rebuilt when the world, the base or the contact changes.
   std::unique_ptr<robot::CollisionChecker> rest, at_contact;
 
@@ -85,6 +85,8 @@ struct SimRobot::Impl {
   // Where the tool's axis crosses the face z = 0 (world), and how far past it the tip is along the axis.
   struct ToolInWall {
     Eigen::Vector3d tip, entry;
+    Eigen::Vector3d face;  ///< where the axis meets the face plane, before the face as well (streamed strokes)
+    double axis_z = 0;     ///< the tool axis' component into the wall (> 0: heading into it)
     double inside = 0;  ///< along the axis, past the face
     double exempt = 0;  ///< how much of the tool's end the contact bricks do not see
   };
@@ -94,8 +96,10 @@ struct SimRobot::Impl {
     ToolInWall t;
     t.tip = T_world_base * fk.tip();
     const Eigen::Vector3d axis = T_world_base.linear() * fk.approach();
-    t.entry = t.tip;
-    if (axis.z() > 1e-6 && t.tip.z() > 0) t.entry = t.tip - axis * (t.tip.z() / axis.z());
+    t.axis_z = axis.z();
+    t.entry = t.face = t.tip;
+    if (axis.z() > 1e-6) t.face = t.tip - axis * (t.tip.z() / axis.z());
+    if (axis.z() > 1e-6 && t.tip.z() > 0) t.entry = t.face;
     t.inside = axis.z() > 1e-6 ? std::max(0.0, t.tip.z() / axis.z()) : 0.0;
     // The tool's capsule ends in a half sphere: the exempt end must reach back far enough that the sphere of
     // the remaining part stays outside the face, r / cos(incidence) along the axis.
@@ -173,9 +177,7 @@ struct SimRobot::Impl {
   // (along the face normal) once the tool starts back or clears the face.
   bool streamState(const robot::JointVector& q, SimRobot::ArmStep& step) {
     const ToolInWall t = toolInWall(q);
-    const Pose T_world_base = base->truth().toPose();
-    const double axis_z = (T_world_base.linear() * model.forward(q).approach()).z();
-    const bool near = axis_z > 1e-6 && t.tip.z() > -(model.params().tool.radius_m + 0.003);
+    const bool near = t.axis_z > 1e-6 && t.tip.z() > -(model.params().tool.radius_m + 0.003);
     if (stroke.active && !stroke.pushed && (!near || t.tip.z() < stroke.deepest - 0.001)) {
       stroke.pushed = true;
       step.pushed = true;
@@ -192,14 +194,10 @@ struct SimRobot::Impl {
       rebuildStreamCheckers();
     }
     if (near) {
-      if (!stroke.active) {
-        stroke.active = true;
-        stroke.deepest = -1e9;
-      }
+      stroke.active = true;
       if (!stroke.pushed) {
-        const Eigen::Vector3d face = t.tip - (T_world_base.linear() * model.forward(q).approach()) * (t.tip.z() / axis_z);
         bool grew = false;
-        for (int id : bricksEntered(t.tip, face)) {
+        for (int id : bricksEntered(t.tip, t.face)) {
           if (std::find(stroke.contact.begin(), stroke.contact.end(), id) == stroke.contact.end()) {
             stroke.contact.push_back(id);
             grew = true;
@@ -310,7 +308,7 @@ ArmExecution SimRobot::executeArm(const std::vector<robot::JointVector>& path,
   };
   // The transit: every state against the whole true world.
   std::vector<robot::JointVector> states{path.front()};
-  for (std::size_t i = 1; i < path.size(); ++i) interpolate(path[i - 1], path[i], step, states);
+  for (std::size_t i = 1; i < path.size(); ++i) robot::interpolateJoints(path[i - 1], path[i], step, states);
   for (const auto& q : states) {
     if (!rest.isFree(q)) return fail(rest, q, 0.0);
     if (!at_contact->isFree(q)) return fail(*at_contact, q, 0.0);
@@ -331,7 +329,7 @@ ArmExecution SimRobot::executeArm(const std::vector<robot::JointVector>& path,
   // Back to park the same way, in the changed world (a brick that fell could now be in the way).
   const robot::CollisionChecker back(s.model, s.trueEnvironment({}), Impl::touch());
   std::vector<robot::JointVector> ret;
-  for (std::size_t i = path.size(); i-- > 1;) interpolate(path[i], path[i - 1], step, ret);
+  for (std::size_t i = path.size(); i-- > 1;) robot::interpolateJoints(path[i], path[i - 1], step, ret);
   for (const auto& q : ret) {
     if (!back.isFree(q)) return fail(back, q, 0.0);
   }
@@ -346,9 +344,7 @@ void SimRobot::recoverToPark() {
   Impl& s = *impl_;
   s.arm = robot::parkPose();
   s.arm_stopped = false;
-  s.stroke = Impl::Stroke{};
-  s.rest.reset();
-  s.at_contact.reset();
+  s.startArmMotion();
 }
 
 SimRobot::ArmStep SimRobot::moveArmToward(const robot::JointVector& q, double max_rad) {
@@ -361,13 +357,11 @@ SimRobot::ArmStep SimRobot::moveArmToward(const robot::JointVector& q, double ma
   if ((s.arm - robot::parkPose()).norm() < 1e-9) {
     // Leaving park: a new arm motion, in the world as it is now (the base may have moved since the last one).
     s.last = PushTruth{};
-    s.stroke = Impl::Stroke{};
-    s.rest.reset();
-    s.at_contact.reset();
+    s.startArmMotion();
   }
   const robot::JointVector target = d.norm() <= max_rad ? q : robot::JointVector(s.arm + d * (max_rad / d.norm()));
   std::vector<robot::JointVector> states;
-  interpolate(s.arm, target, s.params.arm_check_step_rad, states);
+  robot::interpolateJoints(s.arm, target, s.params.arm_check_step_rad, states);
   for (const auto& x : states) {
     if (!s.streamState(x, out)) {
       s.arm = x;

@@ -1,5 +1,6 @@
 #include "demoseg/robot/youbot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -50,6 +51,12 @@ JointVector candlePose() {
   JointVector q;
   q << urdf::kJ1Yaw, -urdf::kJ2Pitch, -urdf::kJ3Pitch, -urdf::kJ4Pitch, urdf::kJ5Yaw;
   return q;
+}
+
+void interpolateJoints(const JointVector& a, const JointVector& b, double step, std::vector<JointVector>& out) {
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+  for (int i = 1; i < n; ++i) out.push_back(a + (b - a) * (double(i) / n));
+  out.push_back(b);  // exactly: a + (b - a) need not round to b, and a streamed arm must arrive at park
 }
 
 JointVector parkPose() {

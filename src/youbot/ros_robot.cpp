@@ -14,6 +14,7 @@
 #include "demoseg/core/error.hpp"
 #include "demoseg/ros/depth_cloud.hpp"
 #include "demoseg/ros/frame_processor.hpp"
+#include "demoseg/sim/robot.hpp"
 
 namespace demoseg::youbot {
 
@@ -50,11 +51,6 @@ std::string jointsText(const robot::JointVector& q) {
   return b;
 }
 
-void interpolate(const robot::JointVector& a, const robot::JointVector& b, double step,
-                 std::vector<robot::JointVector>& out) {
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-  for (int i = 1; i <= n; ++i) out.push_back(a + (b - a) * (double(i) / n));
-}
 }  // namespace
 
 Pose fromRep103(const Pose& T_ros) {
@@ -65,6 +61,8 @@ Pose toRep103(const Pose& T_lib) {
   const Pose C = rotation(libToRos());
   return C * T_lib * C.inverse();
 }
+Pose mountFromRep103(const Pose& T_rosbase_camera) { return rotation(libToRos()).inverse() * T_rosbase_camera; }
+Pose mountToRep103(const Pose& T_libbase_camera) { return rotation(libToRos()) * T_libbase_camera; }
 
 void RosRobotParams::validate() const {
   const auto positive = [](double v, const char* name) {
@@ -114,9 +112,7 @@ RosSimTruth::State RosSimTruth::parse(const std::string& text) {
     s.true_progress = j.at("true_progress").get<double>();
     const auto b = j.at("base").get<std::vector<double>>();  // x, z, yaw (world, y down)
     if (b.size() != 3) throw DataError("sim truth: 'base' must hold x, z, yaw");
-    s.base = Pose::Identity();
-    s.base.linear() = Eigen::AngleAxisd(b[2], Eigen::Vector3d::UnitY()).toRotationMatrix();
-    s.base.translation() = Eigen::Vector3d(b[0], 0, b[1]);
+    s.base = sim::BasePose{b[0], b[1], b[2]}.toPose();
     const auto w = j.at("wall_plane").get<std::vector<double>>();
     if (w.size() != 4) throw DataError("sim truth: 'wall_plane' must hold a, b, c, d");
     s.wall = Plane(Eigen::Vector4d(w[0], w[1], w[2], w[3]));
@@ -140,11 +136,6 @@ void RosSimTruth::onTruth(const std_msgs::String::ConstPtr& m) {
     return;
   }
   cv_.notify_all();
-}
-
-bool RosSimTruth::received() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return state_.has_value();
 }
 
 bool RosSimTruth::waitNewerThan(double t, double timeout_s) const {
@@ -199,9 +190,8 @@ RosRobot::RosRobot(ros::NodeHandle nh, RosRobotParams params, robot::YoubotParam
     throw DeviceError("demolish --ros: no transform " + p_.base_frame + " -> " + camera_frame_ +
                       " (the camera's mount) on tf: " + e.what());
   }
-  // The cloud's frame is an optical frame in both conventions: only the base side changes.
-  const Pose T_rosbase_camera = ros1::toPose(mount.transform, "tf " + p_.base_frame + " -> " + camera_frame_);
-  youbot.T_base_camera = rotation(libToRos()).inverse() * T_rosbase_camera;
+  youbot.T_base_camera =
+      mountFromRep103(ros1::toPose(mount.transform, "tf " + p_.base_frame + " -> " + camera_frame_));
   youbot.limits = driverJointLimits();
   model_ = std::make_unique<robot::YoubotModel>(youbot);
   ROS_INFO("demolish: robot ready: clouds on %s (frame %s), odometry on %s, camera mount from tf %s -> %s",
@@ -418,12 +408,10 @@ autonomy::ArmExecution RosRobot::executeArm(const std::vector<robot::JointVector
   // From where the arm is (joint_states), should that not be the path's start exactly.
   std::vector<robot::JointVector> way;
   if (const auto now = driver_.armJoints()) way.push_back(*now);
-  way.insert(way.end(), path.begin(), path.end());
-  way.insert(way.end(), approach.begin(), approach.end());
-  for (std::size_t i = approach.size(); i-- > 0;) way.push_back(i > 0 ? approach[i - 1] : path.back());
-  for (std::size_t i = path.size() - 1; i-- > 0;) way.push_back(path[i]);
+  const std::vector<robot::JointVector> trip = autonomy::armRoundTrip(path, approach);
+  way.insert(way.end(), trip.begin(), trip.end());
   std::vector<robot::JointVector> states;
-  for (std::size_t i = 1; i < way.size(); ++i) interpolate(way[i - 1], way[i], p_.arm_step_rad, states);
+  for (std::size_t i = 1; i < way.size(); ++i) robot::interpolateJoints(way[i - 1], way[i], p_.arm_step_rad, states);
   std::string where;
   if (!streamArm(states, where)) {
     // Blocked: a position-controlled arm that stops short of its command has hit something.

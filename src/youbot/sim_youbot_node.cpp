@@ -42,21 +42,11 @@
 #include "demoseg/core/error.hpp"
 #include "demoseg/ros/depth_cloud.hpp"
 #include "demoseg/ros/frame_processor.hpp"
+#include "demoseg/sim/robot.hpp"
 #include "demoseg/youbot/ros_robot.hpp"
 
 namespace demoseg::youbot {
 namespace {
-
-// A planar motion in the library's base conventions: x right, z forward, yaw about y down.
-struct Planar {
-  double x = 0, z = 0, yaw = 0;
-  Pose pose() const {
-    Pose T = Pose::Identity();
-    T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    T.translation() = Eigen::Vector3d(x, 0, z);
-    return T;
-  }
-};
 
 template <typename T>
 T param(ros::NodeHandle& pnh, const std::string& name, T def) {
@@ -111,12 +101,7 @@ class SimYoubotNode {
     mount.header.stamp = ros::Time::now();
     mount.header.frame_id = base_frame_;
     mount.child_frame_id = camera_frame_;
-    // The optical frame is the same in both conventions: only the base side is turned into REP 103.
-    Eigen::Matrix3d C;
-    C << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-    Pose Cp = Pose::Identity();
-    Cp.linear() = C;
-    mount.transform = ros1::toTransform(Cp * robot_->model().params().T_base_camera);
+    mount.transform = ros1::toTransform(mountToRep103(robot_->model().params().T_base_camera));
     static_tf_.sendTransform(mount);
     ROS_INFO("demoseg_sim_youbot: seed %d, %d removable bricks, %zu tubes; clouds at %.1f Hz while the base stands "
              "still, arm at %.2f rad/s",
@@ -163,10 +148,10 @@ class SimYoubotNode {
  private:
   void onTwist(const geometry_msgs::Twist::ConstPtr& t) {
     // REP 103 (x forward, y left, z up) to the library's base frame (x right, z forward, yaw about y down).
-    twist_ = Planar{-t->linear.y, t->linear.x, -t->angular.z};
+    twist_ = sim::BasePose{-t->linear.y, t->linear.x, -t->angular.z};
     if (!std::isfinite(twist_.x) || !std::isfinite(twist_.z) || !std::isfinite(twist_.yaw)) {
       ROS_ERROR("demoseg_sim_youbot: a non-finite cmd_vel: the base stops");
-      twist_ = Planar{};
+      twist_ = sim::BasePose{};
     }
     twist_at_ = ros::WallTime::now();
   }
@@ -203,7 +188,7 @@ class SimYoubotNode {
     } else if (moving_) {
       // The stop: the whole motion is one move of the simulator, its error model applied at once.
       robot_->moveBase(motion_.x, motion_.z, motion_.yaw);
-      motion_ = Planar{};
+      motion_ = sim::BasePose{};
       moving_ = false;
     }
   }
@@ -224,7 +209,7 @@ class SimYoubotNode {
   // While the base moves the encoders report the motion so far times the run's scale error.
   Pose odometryNow() const {
     const double k = 1.0 + robot_->odometryScaleError();
-    return robot_->odometryBase() * Planar{motion_.x * k, motion_.z * k, motion_.yaw * k}.pose();
+    return robot_->odometryBase() * sim::BasePose{motion_.x * k, motion_.z * k, motion_.yaw * k}.toPose();
   }
 
   void publishOdom() {
@@ -320,7 +305,9 @@ class SimYoubotNode {
   ros::Subscriber twist_sub_, arm_sub_;
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
-  Planar twist_, motion_;
+  // Library base axes (x right, z forward, yaw about y down): twist_ holds rates (m/s, rad/s), motion_ the
+  // motion integrated since the last stop, in the frame the base had then.
+  sim::BasePose twist_, motion_;
   ros::WallTime twist_at_;
   bool moving_ = false;
   std::optional<robot::JointVector> arm_target_;

@@ -146,12 +146,8 @@ class StreamedArm : public autonomy::RobotInterface {
   void moveBase(double dx, double dz, double dyaw) override { sim_.moveBase(dx, dz, dyaw); }
   autonomy::ArmExecution executeArm(const std::vector<robot::JointVector>& path,
                                     const std::vector<robot::JointVector>& approach) override {
-    std::vector<robot::JointVector> way(path);
-    way.insert(way.end(), approach.begin(), approach.end());
-    for (std::size_t i = approach.size(); i-- > 0;) way.push_back(i > 0 ? approach[i - 1] : path.back());
-    for (std::size_t i = path.size() - 1; i-- > 0;) way.push_back(path[i]);
     autonomy::ArmExecution ex;
-    for (const auto& q : way) {
+    for (const auto& q : autonomy::armRoundTrip(path, approach)) {
       while ((sim_.arm() - q).norm() > 0) {
         const auto s = sim_.moveArmToward(q, step_);
         if (s.collision) {

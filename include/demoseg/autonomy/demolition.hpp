@@ -58,6 +58,11 @@ class RobotInterface {
                                   const std::vector<robot::JointVector>& approach) = 0;
 };
 
+/// The waypoints of one executeArm() motion as a robot that follows position commands runs it: out along
+/// `path`, in along `approach`, back out along it to path.back(), and back along `path` to its start.
+std::vector<robot::JointVector> armRoundTrip(const std::vector<robot::JointVector>& path,
+                                             const std::vector<robot::JointVector>& approach);
+
 /// Ground truth, for the log only (the simulator knows it; a real robot does not).
 struct PushTruth {
   int pushed = 0, fallen = 0, blocked = 0;

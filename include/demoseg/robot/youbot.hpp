@@ -85,6 +85,9 @@ JointVector candlePose();  ///< arm straight up, plane forward, roll 0: (170, 65
 /// Parked out of the Kinect's view and clear of the base and the Kinect (snapshots, the planner's default
 /// start): the arm turned to the left side, folded (docs/robot.md).
 JointVector parkPose();
+/// The states from `a` to `b` straight in joint space, at most `step` rad (L2) apart, `b` included exactly
+/// and `a` not; appended to `out`.
+void interpolateJoints(const JointVector& a, const JointVector& b, double step, std::vector<JointVector>& out);
 
 struct ArmFk {
   /// T_base_link for arm_link_0 .. arm_link_5 (index 0 .. 5), base frame.

@@ -19,7 +19,6 @@
 // Any failure (no cloud, no transform, stale odometry, a base that does not get there, an arm that never
 // moves) throws demoseg::Error naming the topic and the wait: the loop then stops with that message, and the
 // base is stopped.
-#include <atomic>
 #include <condition_variable>
 #include <functional>
 #include <memory>
@@ -46,6 +45,10 @@ namespace demoseg::youbot {
 /// (x right, y down, z forward), and back.
 Pose fromRep103(const Pose& T_ros);
 Pose toRep103(const Pose& T_lib);
+/// A camera mount (base to an optical frame, whose axes are the same in both conventions): only the base
+/// side changes.
+Pose mountFromRep103(const Pose& T_rosbase_camera);
+Pose mountToRep103(const Pose& T_libbase_camera);
 
 struct RosRobotParams {
   YoubotRosParams driver;
@@ -78,7 +81,6 @@ struct RosRobotParams {
 class RosSimTruth : public autonomy::GroundTruth {
  public:
   RosSimTruth(ros::NodeHandle nh, const std::string& topic = "demoseg_sim/truth");
-  bool received() const;
   /// Waits (up to timeout_s) for a message stamped at or after `t`; false if none came.
   bool waitNewerThan(double t, double timeout_s) const;
 
