@@ -45,3 +45,14 @@ add_executable(bench_soak bench_soak.cpp)
 target_link_libraries(bench_soak PRIVATE demoseg::core demoseg::sim)
 target_compile_definitions(bench_soak PRIVATE DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 demoseg_set_warnings(bench_soak)
+
+# demoseg_node at 30 Hz (issue 10, item 1): segmented/dropped clouds, node CPU and memory, against the same
+# node with glibc's default allocator thresholds as the reference.
+if(TARGET demoseg_node)
+  add_executable(bench_ros_node bench_ros_node.cpp)
+  target_link_libraries(bench_ros_node PRIVATE demoseg::ros nlohmann_json::nlohmann_json)
+  target_compile_definitions(bench_ros_node PRIVATE DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             DEMOSEG_NODE="$<TARGET_FILE:demoseg_node>" DEMOSEG_ROSMASTER="${DEMOSEG_ROSMASTER}")
+  demoseg_set_warnings(bench_ros_node)
+  add_dependencies(bench_ros_node demoseg_node)
+endif()

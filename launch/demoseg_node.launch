@@ -35,6 +35,11 @@
     <param name="camera/width" value="640"/> <param name="camera/height" value="480"/>
     <param name="camera/fx" value="580.0"/> <param name="camera/fy" value="580.0"/>
     <param name="camera/cx" value="319.5"/> <param name="camera/cy" value="239.5"/> -->
+    <!-- Laser designation on the cloud's rgb (docs/hri.md); the tone plays where the robot has a speaker. -->
+    <param name="designation/enabled" value="true"/>
+    <param name="designation/ack_sound" value="true"/>
+    <param name="designation/dwell/time_s" value="2.5"/>
+    <param name="designation/gesture/tube_radius_m" value="0.015"/>
     <!-- Any PropagatorParams field, e.g.: -->
     <param name="min_overlap_fraction" value="0.25"/>
     <param name="scan/max_range_m" value="4.0"/>

@@ -102,6 +102,14 @@ class Child {
     }
     return (utime + stime) * 1000.0 / static_cast<double>(::sysconf(_SC_CLK_TCK));
   }
+  /// The child's peak resident memory so far in kB (VmHWM in /proc/PID/status), or -1.
+  long peakRssKb() const {
+    std::ifstream in("/proc/" + std::to_string(pid_) + "/status");
+    std::string line;
+    while (pid_ > 0 && std::getline(in, line))
+      if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+    return -1;
+  }
   /// The wait status once it ended (-1 while it runs).
   int status() const { return status_; }
 

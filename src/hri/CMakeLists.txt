@@ -13,11 +13,12 @@ add_library(demoseg_hri
   gesture.cpp
   tone.cpp
   designator.cpp
+  designation_json.cpp
 )
 add_library(demoseg::hri ALIAS demoseg_hri)
 set_target_properties(demoseg_hri PROPERTIES EXPORT_NAME hri OUTPUT_NAME demoseg_hri
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
-target_link_libraries(demoseg_hri PUBLIC demoseg::core PRIVATE PkgConfig::SNDFILE)
+target_link_libraries(demoseg_hri PUBLIC demoseg::core PRIVATE PkgConfig::SNDFILE nlohmann_json::nlohmann_json)
 target_compile_features(demoseg_hri PUBLIC cxx_std_17)
 demoseg_set_warnings(demoseg_hri)
 install(TARGETS demoseg_hri EXPORT demosegTargets

@@ -9,7 +9,7 @@ add_library(demoseg_ros
 add_library(demoseg::ros ALIAS demoseg_ros)
 set_target_properties(demoseg_ros PROPERTIES EXPORT_NAME ros OUTPUT_NAME demoseg_ros
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
-target_link_libraries(demoseg_ros PUBLIC demoseg::core demoseg_ros_deps PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(demoseg_ros PUBLIC demoseg::core demoseg::hri demoseg_ros_deps PRIVATE nlohmann_json::nlohmann_json)
 target_compile_features(demoseg_ros PUBLIC cxx_std_17)
 demoseg_set_warnings(demoseg_ros)
 

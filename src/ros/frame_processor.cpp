@@ -11,6 +11,8 @@
 #include <tf2/exceptions.h>
 
 #include "demoseg/core/error.hpp"
+#include "demoseg/hri/designation_json.hpp"
+#include "demoseg/ros/depth_cloud.hpp"
 #include "demoseg/segmentation/result_json.hpp"
 
 namespace demoseg::ros1 {
@@ -48,6 +50,14 @@ std_msgs::ColorRGBA rgba(float r, float g, float b, float a) {
   c.b = b;
   c.a = a;
   return c;
+}
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+hri::DesignatedPrimitive transformed(hri::DesignatedPrimitive p, const Pose& T_B_A) {
+  p.plane = p.plane.transformed(T_B_A);
+  for (auto& q : p.points) q = T_B_A * q;
+  return p;
 }
 
 }  // namespace
@@ -245,8 +255,107 @@ visualization_msgs::MarkerArray makeMarkers(const std_msgs::Header& header, cons
   return a;
 }
 
-FrameProcessor::FrameProcessor(PropagatorParams params, MarkerParams markers)
-    : prop_(std::move(params)), marker_params_(std::move(markers)) {}
+void appendDesignatedMarkers(visualization_msgs::MarkerArray& a, const std_msgs::Header& header,
+                             const Designated& designated, const Pose& T_camera_odom, const MarkerParams& params) {
+  int id = 0;
+  auto base = [&](int type) {
+    visualization_msgs::Marker m;
+    m.header = header;
+    m.ns = params.ns + "/designated";
+    m.id = id++;
+    m.type = type;
+    m.action = visualization_msgs::Marker::ADD;
+    m.pose.orientation.w = 1.0;  // rviz refuses an all-zero quaternion, also for point lists
+    return m;
+  };
+  for (const auto& p : designated.primitives) {
+    if (p.kind == hri::PrimitiveKind::WalledInTube) {
+      for (std::size_t i = 0; i + 1 < p.points.size(); ++i) {
+        const Eigen::Vector3d u = T_camera_odom * p.points[i], v = T_camera_odom * p.points[i + 1];
+        auto m = base(visualization_msgs::Marker::CYLINDER);
+        m.pose.position = point(0.5 * (u + v));
+        m.pose.orientation = quaternion(Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), v - u));
+        m.scale.x = m.scale.y = 2.0 * p.radius_m;
+        m.scale.z = (v - u).norm();
+        m.color = rgba(1.0f, 0.45f, 0.0f, 0.9f);
+        a.markers.push_back(m);
+      }
+    } else {
+      auto m = base(visualization_msgs::Marker::LINE_STRIP);
+      for (const auto& q : p.points) m.points.push_back(point(T_camera_odom * q));
+      if (!p.points.empty()) m.points.push_back(point(T_camera_odom * p.points.front()));
+      m.scale.x = 0.01;  // line width
+      m.color = rgba(1.0f, 0.0f, 1.0f, 0.9f);
+      a.markers.push_back(m);
+    }
+  }
+  if (!designated.waypoints.empty()) {
+    auto m = base(visualization_msgs::Marker::SPHERE_LIST);
+    for (const auto& w : designated.waypoints) m.points.push_back(point(T_camera_odom * w));
+    m.scale.x = m.scale.y = m.scale.z = 0.02;
+    m.color = rgba(0.1f, 1.0f, 0.1f, 1.0f);
+    a.markers.push_back(m);
+  }
+}
+
+FrameProcessor::FrameProcessor(PropagatorParams params, MarkerParams markers, DesignationOptions designation)
+    : prop_(std::move(params)), marker_params_(std::move(markers)), designation_(std::move(designation)) {
+  if (designation_.enabled) designation_.params.validate();
+}
+
+FrameProcessor::~FrameProcessor() = default;
+
+std::string FrameProcessor::designate(const sensor_msgs::PointCloud2& cloud, const CameraIntrinsics& camera,
+                                      const Pose& T_odom_camera, FrameOutput& out) {
+  nlohmann::json j;
+  if (!field(cloud, "rgb")) {
+    j["status"] = "no_rgb";  // a depth-only cloud: nothing to track the spot in
+    return j.dump();
+  }
+  if (!designator_)
+    designator_ = std::make_unique<hri::Designator>(camera, designation_.params, designation_.on_waypoint);
+  RgbImage rgb;
+  const DepthImage depth = cloudDepth(cloud, camera, &rgb);
+  const auto f = designator_->process(static_cast<int>(stats_.received - 1), stampSeconds(cloud.header), rgb, depth);
+  j["status"] = hri::toString(f.spot.status);
+  if (f.spot.ok())
+    j["spot"] = {{"pixel", {f.spot.pixel.x(), f.spot.pixel.y()}}, {"point", vec(f.spot.point)}};
+  else
+    j["spot"] = nullptr;
+  auto event = [&](const char* kind) {
+    nlohmann::json e;
+    e["event"] = kind;
+    e["input"] = stats_.received - 1;
+    e["stamp"] = stampSeconds(cloud.header);
+    e["frame_id"] = cloud.header.frame_id;
+    return e;
+  };
+  if (f.waypoint) {
+    designated_.waypoints.push_back(T_odom_camera * f.waypoint->point);
+    auto e = event("waypoint");
+    e["waypoint"] = nlohmann::json::parse(hri::waypointToJson(*f.waypoint));  // camera frame
+    e["point_odom"] = vec(designated_.waypoints.back());
+    out.designation_events.push_back(e.dump());
+  }
+  for (const auto& seq : f.sequences) {
+    auto e = event(seq.primitive ? "primitive" : "rejected");
+    e["status"] = hri::toString(seq.status);
+    e["message"] = seq.message;
+    e["time"] = seq.time_s;
+    nlohmann::json ids = nlohmann::json::array();
+    for (const auto& w : seq.waypoints) ids.push_back(w.index);
+    e["waypoints"] = ids;
+    if (seq.primitive) {
+      designated_.primitives.push_back(transformed(*seq.primitive, T_odom_camera));
+      e["primitive"] = nlohmann::json::parse(hri::primitiveToJson(*seq.primitive));
+      e["primitive_odom"] = nlohmann::json::parse(hri::primitiveToJson(designated_.primitives.back()));
+    }
+    out.designation_events.push_back(e.dump());
+  }
+  j["waypoints"] = designated_.waypoints.size();
+  j["primitives"] = designated_.primitives.size();
+  return j.dump();
+}
 
 FrameOutput FrameProcessor::reject(const sensor_msgs::PointCloud2& cloud, const std::string& why) {
   ++stats_.rejected;
@@ -290,6 +399,18 @@ FrameOutput FrameProcessor::process(const sensor_msgs::PointCloud2& cloud, const
   out.labels = labelsCloud(cloud, out.result.labels);
   out.markers = makeMarkers(cloud.header, out.result, marker_params_);
   auto j = nlohmann::json::parse(frameToJson(out.result));
+  if (out.result.index == 0) T_odom_camera0_ = *odometry.pose;
+  if (designation_.enabled) {
+    // A lost frame has no pose of its own: designation skips it (a gap in the spot's track), and the markers
+    // fall back to the raw odometry.
+    const bool lost = out.result.status == FrameStatus::Lost;
+    const Pose T_odom_camera = lost ? *odometry.pose : T_odom_camera0_ * out.result.pose;
+    if (lost)
+      j["designation"] = {{"status", "skipped"}, {"message", "the frame is lost, so its pose is unknown"}};
+    else
+      j["designation"] = nlohmann::json::parse(designate(cloud, camera, T_odom_camera, out));
+    appendDesignatedMarkers(out.markers, cloud.header, designated_, T_odom_camera.inverse(), marker_params_);
+  }
   j["input"] = stats_.received - 1;
   j["stamp"] = stampSeconds(cloud.header);
   j["frame_id"] = cloud.header.frame_id;

@@ -5,8 +5,12 @@
 // odometry and runs the FrameProcessor. A slow frame therefore drops stale clouds instead of queueing them,
 // and the drop count is in every status and progress message. The hand-off is demoseg/ros/mailbox.hpp, kept
 // free of ROS so that ThreadSanitizer can test it (tests/tsan/tsan_node_mailbox.cpp).
+#include <malloc.h>
+
 #include <chrono>
 #include <cmath>
+
+#include <filesystem>
 
 #include <ros/ros.h>
 #include <std_msgs/String.h>
@@ -14,6 +18,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "demoseg/core/error.hpp"
+#include "demoseg/hri/tone.hpp"
 #include "demoseg/ros/frame_processor.hpp"
 #include "demoseg/ros/mailbox.hpp"
 #include "node_params.hpp"
@@ -25,13 +30,14 @@ class Node {
  public:
   Node(ros::NodeHandle& nh, ros::NodeHandle& pnh)
       : cfg_(readNodeConfig(pnh)),
-        processor_(cfg_.propagator, cfg_.markers),
+        processor_(cfg_.propagator, cfg_.markers, designationOptions()),
         tf_(ros::Duration(cfg_.tf_cache_s)),
         tf_listener_(tf_) {
     labels_pub_ = nh.advertise<sensor_msgs::PointCloud2>("demoseg/labels", 1);
     markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("demoseg/markers", 1);
     status_pub_ = nh.advertise<std_msgs::String>("demoseg/status", 10);
     progress_pub_ = nh.advertise<std_msgs::String>("demoseg/progress", 1, /*latch=*/true);
+    designation_pub_ = nh.advertise<std_msgs::String>("demoseg/designation", 20);
     cloud_sub_ = nh.subscribe(cfg_.cloud_topic, 1, &Node::onCloud, this);
     if (!cfg_.camera_from_params) info_sub_ = nh.subscribe(cfg_.camera_info_topic, 1, &Node::onInfo, this);
     if (cfg_.odometry == "topic") odom_sub_ = nh.subscribe(cfg_.odom_topic, 50, &Node::onOdom, this);
@@ -42,6 +48,13 @@ class Node {
                                    : nh.resolveName(cfg_.odom_topic).c_str(),
              cfg_.camera_from_params ? "~camera/*" : nh.resolveName(cfg_.camera_info_topic).c_str());
   }
+
+  ~Node() {
+    std::error_code ec;
+    if (!ack_wav_.empty()) std::filesystem::remove(ack_wav_, ec);
+  }
+
+  bool keepFrameBuffers() const { return cfg_.keep_frame_buffers; }
 
   void run() {
     ros::AsyncSpinner spinner(1);
@@ -58,6 +71,27 @@ class Node {
   }
 
  private:
+  // The way-point's acknowledgement: a tone where the robot has a speaker, and always the INFO log and the
+  // demoseg/designation event (a headless computer plays nothing and loses nothing).
+  DesignationOptions designationOptions() {
+    DesignationOptions d = cfg_.designation;
+    if (d.enabled && cfg_.ack_sound && hri::audioOutputAvailable()) {
+      ack_wav_ = (std::filesystem::temp_directory_path() / ("demoseg_node-ack-" + std::to_string(::getpid()) + ".wav")).string();
+      try {
+        hri::writeToneWav(ack_wav_);
+      } catch (const Error& e) {
+        ROS_WARN("demoseg_node: no acknowledgement tone: %s", e.what());
+        ack_wav_.clear();
+      }
+    }
+    d.on_waypoint = [this](const hri::Waypoint& w) {
+      const bool played = !ack_wav_.empty() && hri::playWavAsync(ack_wav_);
+      ROS_INFO("demoseg_node: way-point %d at (%.3f, %.3f, %.3f) m in the camera frame%s", w.index, w.point.x(),
+               w.point.y(), w.point.z(), played ? ", acknowledged with a tone" : "");
+    };
+    return d;
+  }
+
   void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg) { mailbox_.postCloud(msg, msg->header.seq); }
   void onInfo(const sensor_msgs::CameraInfoConstPtr& msg) { mailbox_.setInfo(msg); }
   void onOdom(const nav_msgs::OdometryConstPtr& msg) { mailbox_.postOdom(msg); }
@@ -142,6 +176,11 @@ class Node {
     std_msgs::String status;
     status.data = out.status_json;
     status_pub_.publish(status);
+    for (const auto& e : out.designation_events) {
+      std_msgs::String m;
+      m.data = e;
+      designation_pub_.publish(m);
+    }
     if (out.ok) {
       labels_pub_.publish(out.labels);
       markers_pub_.publish(out.markers);
@@ -161,10 +200,11 @@ class Node {
   }
 
   NodeConfig cfg_;
+  std::string ack_wav_;  ///< the tone, when there is audio to play it on (before processor_: it sets it)
   FrameProcessor processor_;
   tf2_ros::Buffer tf_;
   tf2_ros::TransformListener tf_listener_;
-  ros::Publisher labels_pub_, markers_pub_, status_pub_, progress_pub_;
+  ros::Publisher labels_pub_, markers_pub_, status_pub_, progress_pub_, designation_pub_;
   ros::Subscriber cloud_sub_, info_sub_, odom_sub_;
   ros::WallTimer master_timer_;
   bool master_up_ = true;
@@ -175,12 +215,29 @@ class Node {
 }  // namespace
 }  // namespace demoseg::ros1
 
+namespace {
+
+// Every cloud brings a few buffers of about 5 MB (roscpp's message, the PCL cloud, the labels cloud). With
+// glibc's default thresholds they go back to the kernel after each frame (unmapped, or trimmed off the heap's
+// top), so each frame page-faults and zeroes them again; perf put 42 % of the node's CPU there, which is what
+// kept it from 30 Hz. Keeping such blocks in the heap (and
+// not trimming it) lets each frame reuse the last frame's memory: measured 43 % of one core at 30 Hz instead
+// of 120 % with drops (docs/ros.md, benchmarks/bench_ros_node.cpp). The cost is a few frames' buffers held
+// after a burst. Called before the first cloud; `~keep_frame_buffers:=false` keeps glibc's defaults.
+void keepFrameBuffersInHeap() {
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   ros::init(argc, argv, "demoseg_node");
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
   try {
     demoseg::ros1::Node node(nh, pnh);
+    if (node.keepFrameBuffers()) keepFrameBuffersInHeap();
     node.run();
   } catch (const demoseg::ParameterError& e) {
     ROS_FATAL("demoseg_node: bad parameter: %s", e.what());

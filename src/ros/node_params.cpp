@@ -156,6 +156,23 @@ NodeConfig readNodeConfig(ros::NodeHandle& pnh) {
   if (c.tf_timeout_s < 0 || c.tf_cache_s <= 0 || c.odom_max_dt_s <= 0 || c.master_check_s <= 0)
     throw ParameterError("~tf_timeout_s must be >= 0, ~tf_cache_s, ~odom_max_dt_s and ~master_check_s > 0");
   b.bind("markers/plane_size_m", c.markers.plane_size_m);
+  b.bind("keep_frame_buffers", c.keep_frame_buffers);
+
+  auto& d = c.designation;
+  b.bind("designation/enabled", d.enabled);
+  b.bind("designation/ack_sound", c.ack_sound);
+  b.bind("designation/dwell/time_s", d.params.dwell.time_s);
+  b.bind("designation/dwell/radius_m", d.params.dwell.radius_m);
+  b.bind("designation/dwell/max_dropout_s", d.params.dwell.max_dropout_s);
+  b.bind("designation/gesture/sequence_gap_s", d.params.gesture.sequence_gap_s);
+  b.bind("designation/gesture/close_radius_m", d.params.gesture.close_radius_m);
+  b.bind("designation/gesture/tube_radius_m", d.params.gesture.tube_radius_m);
+  b.bind("designation/gesture/tube_depth_m", d.params.gesture.tube_depth_m);
+  try {
+    d.params.validate();
+  } catch (const ParameterError& e) {
+    throw ParameterError(std::string("~designation/*: ") + e.what());
+  }
 
   c.camera_from_params = pnh.hasParam("camera/fx");
   if (c.camera_from_params) {

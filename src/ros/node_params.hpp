@@ -26,6 +26,9 @@ struct NodeConfig {
   bool camera_from_params = false;    ///< true when ~camera/fx is set: intrinsics from ~camera/*, not CameraInfo
   CameraIntrinsics camera;
   double master_check_s = 1.0;        ///< how often the node checks that the master is still there
+  DesignationOptions designation;    ///< ~designation/* (the acknowledgement is the node's)
+  bool ack_sound = true;              ///< ~designation/ack_sound: play a tone per way-point where audio exists
+  bool keep_frame_buffers = true;     ///< keep the ~5 MB per-cloud buffers in the heap (node_main.cpp says why)
 };
 
 /// Reads the private parameters (`pnh` = "~"), writes the effective values back (so `rosparam get` shows the

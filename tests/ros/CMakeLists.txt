@@ -3,8 +3,8 @@
 # port, started and stopped by the test itself): demoseg_node as a process. Label `ros`.
 set(_defs DEMOSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(demoseg_ros_tests test_ros_bag.cpp)
-target_link_libraries(demoseg_ros_tests PRIVATE demoseg_test_main demoseg::ros Catch2::Catch2
+add_executable(demoseg_ros_tests test_ros_bag.cpp test_ros_designation.cpp)
+target_link_libraries(demoseg_ros_tests PRIVATE demoseg_test_main demoseg::ros demoseg::sim Catch2::Catch2
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(demoseg_ros_tests PRIVATE ${_defs})
 demoseg_set_warnings(demoseg_ros_tests)

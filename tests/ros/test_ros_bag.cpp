@@ -148,7 +148,7 @@ TEST_CASE("a rosbag of mockup30 through the node's processor gives the library's
   }
   // Frame 0 (RANSAC) is not what a 30 Hz stream pays: the median is.
   std::cout << "ros: mockup30 thread CPU a frame (median of " << ds.size() << "): library " << median(lib_ms)
-            << " ms, node processor (PointCloud2 -> PCL, propagator, labels cloud, markers, JSON) " << median(node_ms)
+            << " ms, node processor (PointCloud2 -> PCL, propagator, labels cloud, markers, JSON, laser designation) " << median(node_ms)
             << " ms\n";
   CHECK(clouds == ds.size());
   CHECK(node.stats().processed == ds.size());

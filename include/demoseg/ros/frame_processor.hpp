@@ -7,6 +7,8 @@
 // Part of demoseg::ros (optional, DEMOSEG_WITH_ROS): this header includes ROS message headers, so nothing in
 // the core includes it. Namespace ros1, not ros: inside demoseg::ros every `ros::Time` would resolve to it.
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +20,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "demoseg/core/types.hpp"
+#include "demoseg/hri/designator.hpp"
 #include "demoseg/segmentation/propagator.hpp"
 
 namespace tf2 {
@@ -58,8 +61,10 @@ struct FrameOutput {
   std::string error;
   FrameResult result;                          ///< valid when ok
   sensor_msgs::PointCloud2 labels;             ///< x, y, z, label (uint32, dataset codes), organized; when ok
-  visualization_msgs::MarkerArray markers;     ///< plane + primitives (DELETEALL first); when ok
+  visualization_msgs::MarkerArray markers;     ///< plane, primitives, designated obstacles (DELETEALL first)
   std::string status_json;                     ///< always: the tool's per-frame JSON, or an "error" record
+  /// demoseg/designation: one JSON record per way-point formed and per sequence ended in this frame.
+  std::vector<std::string> designation_events;
 };
 
 struct ProcessorStats {
@@ -77,9 +82,28 @@ struct MarkerParams {
   std::string ns = "demoseg";
 };
 
+/// Laser designation in the node (paper Sect. 5, docs/hri.md): the hri::Designator runs on the RGB and depth
+/// of every segmented cloud that has an `rgb` field. Its way-points and primitives are kept in the odometry
+/// frame (through the propagator's pose, so a propagator reset does not move them) and drawn in every later
+/// cloud's frame. As in the paper the robot stands still while the supervisor points: the spot tracker and
+/// the dwell work in the current camera frame.
+struct DesignationOptions {
+  bool enabled = true;
+  hri::DesignatorParams params;
+  std::function<void(const hri::Waypoint&)> on_waypoint;  ///< the acknowledgement (e.g. a tone)
+};
+
+/// A designated primitive or way-point, in the odometry frame.
+struct Designated {
+  std::vector<hri::DesignatedPrimitive> primitives;
+  std::vector<Eigen::Vector3d> waypoints;
+};
+
 class FrameProcessor {
  public:
-  explicit FrameProcessor(PropagatorParams params = variantParams("odom-refined"), MarkerParams markers = {});
+  explicit FrameProcessor(PropagatorParams params = variantParams("odom-refined"), MarkerParams markers = {},
+                          DesignationOptions designation = {});
+  ~FrameProcessor();
 
   /// One cloud: checks it (organized, the camera's size, float32 x/y/z) and the odometry, then runs the
   /// propagator. Never throws for bad input: the output says what was wrong and the propagator's state is
@@ -92,11 +116,20 @@ class FrameProcessor {
   /// demoseg/progress: the counters above and the last status, as JSON.
   std::string progressJson() const;
   const Propagator& propagator() const { return prop_; }
+  /// Everything designated so far, in the odometry frame.
+  const Designated& designated() const { return designated_; }
 
  private:
   FrameOutput reject(const sensor_msgs::PointCloud2& cloud, const std::string& why);
+  /// Runs the designator on a segmented cloud; returns the status JSON's "designation" member.
+  std::string designate(const sensor_msgs::PointCloud2& cloud, const CameraIntrinsics& camera,
+                        const Pose& T_odom_camera, FrameOutput& out);
   Propagator prop_;
   MarkerParams marker_params_;
+  DesignationOptions designation_;
+  std::unique_ptr<hri::Designator> designator_;  ///< made on the first cloud (it needs the camera)
+  Designated designated_;
+  Pose T_odom_camera0_ = Pose::Identity();  ///< odometry of the propagator's frame 0
   ProcessorStats stats_;
   std::string last_status_ = "none";
 };
@@ -111,5 +144,10 @@ sensor_msgs::PointCloud2 labelsCloud(const sensor_msgs::PointCloud2& input, cons
 /// fitted tube, a box per other obstacle.
 visualization_msgs::MarkerArray makeMarkers(const std_msgs::Header& header, const FrameResult& r,
                                             const MarkerParams& params);
+/// Appends the designated obstacles (given in the odometry frame) in the cloud's frame, namespace
+/// `params.ns + "/designated"`: a cylinder per walled-in tube segment, a closed line per no-go region, a
+/// sphere per way-point.
+void appendDesignatedMarkers(visualization_msgs::MarkerArray& a, const std_msgs::Header& header,
+                             const Designated& designated, const Pose& T_camera_odom, const MarkerParams& params);
 
 }  // namespace demoseg::ros1

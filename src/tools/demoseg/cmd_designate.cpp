@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "demoseg/core/error.hpp"
+#include "demoseg/hri/designation_json.hpp"
 #include "demoseg/hri/designator.hpp"
 #include "demoseg/hri/tone.hpp"
 #include "demoseg/io/dataset.hpp"
@@ -26,27 +27,10 @@ struct Options {
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
-nlohmann::json waypointJson(const hri::Waypoint& w) {
-  return {{"index", w.index}, {"point", vec(w.point)}, {"time", w.time_s}, {"dwell_start", w.dwell_start_s},
-          {"frame", w.frame}, {"samples", w.samples}};
-}
+nlohmann::json waypointJson(const hri::Waypoint& w) { return nlohmann::json::parse(hri::waypointToJson(w)); }
 
 nlohmann::json primitiveJson(const hri::DesignatedPrimitive& p) {
-  nlohmann::json pts = nlohmann::json::array();
-  for (const auto& q : p.points) pts.push_back(vec(q));
-  const auto& c = p.plane.coeffs;
-  nlohmann::json j = {{"type", p.kind == hri::PrimitiveKind::WalledInTube ? "capsule_chain" : "polygon"},
-                      {"kind", hri::toString(p.kind)},
-                      {"plane", {c[0], c[1], c[2], c[3]}},
-                      {"waypoints", p.waypoints}};
-  if (p.kind == hri::PrimitiveKind::WalledInTube) {
-    j["axis"] = pts;
-    j["radius"] = p.radius_m;
-    j["depth"] = p.depth_m;
-  } else {
-    j["vertices"] = pts;
-  }
-  return j;
+  return nlohmann::json::parse(hri::primitiveToJson(p));
 }
 
 int runDesignate(const Options& o) {
