@@ -1,8 +1,9 @@
 <!-- demoseg_node on a robot (docs/ros.md). Every parameter the node reads is listed with the library's
      default for the odom-refined variant; the node writes the values it uses back to its private namespace,
      so `rosparam get /demoseg_node` shows the rest. roslaunch finds nodes through packages: demoseg is a plain
-     CMake project, so docs/ros.md says how to make a package named demoseg of the install (or run the node
-     directly with the same parameters as _name:=value arguments). Not run by the tests. -->
+     CMake project: a folder named demoseg with package.xml (beside this file) and demoseg_node, its parent on
+     ROS_PACKAGE_PATH (docs/ros.md; tests/ros/check_launch.sh does this). Or run the node directly with the
+     same parameters as _name:=value arguments. -->
 <launch>
   <arg name="variant" default="odom-refined"/>               <!-- odom-refined, odom-naive, odom-naive-nofeedback, sac-ia -->
   <arg name="cloud" default="camera/depth_registered/points"/> <!-- organized sensor_msgs/PointCloud2 -->

@@ -15,9 +15,11 @@ packages=(
   libomp-dev                # LLVM's OpenMP runtime and its TSan tool Archer: the ThreadSanitizer tests (tests/tsan)
   # --- ROS 1 (issue 10, docs/ros.md): demoseg::ros, demoseg_node, `demoseg export-rosbag` and their tests.
   # Debian 12's Noetic-era packages (roscpp 1.15), found through pkg-config (cmake/DemosegRos.cmake);
-  # python3-rosmaster is the loopback master the node tests start. About 30 s to install here.
+  # python3-rosmaster is the loopback master the node tests start, python3-roslaunch runs the launch file's
+  # test. About 30 s to install here.
   libroscpp-dev libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev libvisualization-msgs-dev
   libtf2-ros-dev libtf2-msgs-dev librosbag-dev libpcl-conversions-dev python3-rosmaster
+  python3-roslaunch
   python3-genmsg python3-gencpp  # demoseg::youbot generates brics_actuator's messages (not in Debian) with gencpp
   # --- `demoseg serve` (issue 8, docs/serve.md): the embedded HTTP server, npm for three.js, and the headless
   # browser its test renders the page in.

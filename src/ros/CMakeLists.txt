@@ -23,3 +23,6 @@ demoseg_set_warnings(demoseg_node)
 install(TARGETS demoseg_ros demoseg_node
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The launch file and the package manifest roslaunch needs (docs/ros.md, "On a real youBot", step 4).
+install(FILES ${PROJECT_SOURCE_DIR}/launch/demoseg_node.launch ${PROJECT_SOURCE_DIR}/launch/package.xml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/demoseg/launch)

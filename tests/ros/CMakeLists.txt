@@ -70,3 +70,11 @@ if(TARGET demoseg_sim_youbot AND TARGET demoseg_tool)
                    -DEXPECT_RC=2 "-DEXPECT_ERR=--wall-width excludes --ros" -P ${PROJECT_SOURCE_DIR}/tests/expect_failure.cmake)
   set_tests_properties("ros: tool: demolish --ros refuses the simulator's wall options" PROPERTIES LABELS "ros;tool")
 endif()
+
+# launch/demoseg_node.launch through roslaunch (python3-roslaunch) on a loopback master: the node comes up
+# with its parameters and topics, and Ctrl-C stops it. Skipped (77) without roslaunch.
+add_test(NAME "ros: roslaunch demoseg_node.launch starts the node with its parameters and stops it"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_launch.sh $<TARGET_FILE:demoseg_node> ${PROJECT_SOURCE_DIR}/launch
+                 ${CMAKE_CURRENT_BINARY_DIR}/launch-scratch)
+set_tests_properties("ros: roslaunch demoseg_node.launch starts the node with its parameters and stops it" PROPERTIES
+                     LABELS "ros;loopback" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "check_launch: ok")
