@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <map>
 #include <optional>
 
 #include "demoseg/autonomy/demolition.hpp"
@@ -227,4 +228,52 @@ TEST_CASE("a designated primitive that is not on the surveyed wall is refused by
     CHECK(rep.designation_rejected.empty());
     CHECK(rep.status == "max_pushes");
   }
+}
+
+TEST_CASE("a wall with every brick behind a designated walled-in tube: nothing is pushed, and the run says why",
+          "[autonomy][loop][designation]") {
+  // Issue 7 item 10: a pipe run along the middle of every course, 2 cm behind the face, over the whole
+  // width, designated at the survey (from the simulator's geometry, in the survey camera's frame: the model
+  // frame). Every brick lies in front of a tube, so no contact is valid anywhere.
+  autonomy::SimRobotParams sp;
+  sp.seed = 2;
+  autonomy::SimRobot robot(sp);
+  autonomy::DemolitionLoop loop(robot, {}, &robot);
+  loop.onStep({}, false);
+  std::size_t designated = 0;
+  loop.onSurvey([&](const autonomy::Snapshot&) {
+    const Pose T_world_cam = robot.trueBase() * robot.model().params().T_base_camera;
+    const Pose T_cam_world = T_world_cam.inverse();
+    const double cam_z = T_world_cam.translation().z();
+    std::map<int, std::vector<const sim::Brick*>> courses;
+    for (const auto& b : robot.world().bricks()) courses[b.course].push_back(&b);
+    autonomy::Designated d;
+    for (const auto& [course, bricks] : courses) {
+      double x0 = 1e9, x1 = -1e9, y = 0, face = 0;
+      for (const auto* b : bricks) {
+        x0 = std::min(x0, b->min.x());
+        x1 = std::max(x1, b->max.x());
+        y += b->centre().y() / static_cast<double>(bricks.size());
+        // The face toward the camera; the axis lies 2 cm behind it.
+        face = std::abs(b->min.z() - cam_z) < std::abs(b->max.z() - cam_z) ? b->min.z() : b->max.z();
+      }
+      const double behind = face + (face > cam_z ? 0.02 : -0.02);
+      d.tubes.push_back({T_cam_world * Eigen::Vector3d(x0 + 0.01, y, behind), T_cam_world * Eigen::Vector3d(x1 - 0.01, y, behind),
+                         0.015});
+    }
+    designated = d.tubes.size();
+    loop.addDesignated(d);
+  });
+  const autonomy::DemolitionReport rep = loop.run();
+  INFO(rep.status << ": " << rep.message);
+  REQUIRE(designated == static_cast<std::size_t>(autonomy::SimRobotParams{}.wall.courses));
+  CHECK(rep.status == "done");
+  CHECK_THAT(rep.message, Catch::Contains("no valid contact point"));
+  CHECK(rep.designated.tubes.size() == designated);
+  CHECK(rep.steps.empty());
+  CHECK(robot.pushTips().empty());
+  CHECK(robot.collisions() == 0);
+  CHECK(robot.demolishedBricks() == 0);
+  WARN("every brick behind a designated tube: " << rep.status << " (" << rep.message << "), " << rep.subtasks.size()
+       << " sub-tasks, " << rep.steps.size() << " pushes, approach " << rep.approach.iterations << " iterations");
 }

@@ -8,7 +8,9 @@ target_link_libraries(demoseg_ros_tests PRIVATE demoseg_test_main demoseg::ros d
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(demoseg_ros_tests PRIVATE ${_defs})
 demoseg_set_warnings(demoseg_ros_tests)
-catch_discover_tests(demoseg_ros_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "ros: " PROPERTIES LABELS ros TIMEOUT 300)
+# 900 s: the designation episode (450 frames through the propagator and the designator) takes 34 s in
+# Release and several times that under ASan.
+catch_discover_tests(demoseg_ros_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "ros: " PROPERTIES LABELS ros TIMEOUT 900)
 
 # One process for the loopback cases: they share one master and one node, in order (the last stops the master).
 add_executable(demoseg_ros_loopback_tests test_ros_loopback.cpp)
