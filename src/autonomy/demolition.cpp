@@ -131,16 +131,25 @@ class WallMap {
   /// not seen and `hidden` says an obstacle hides.
   template <typename Hidden>
   double areaInside(const WallRegion& outline, const Hidden& hidden) const {
-    std::size_t n = 0;
+    // A cell the outline crosses counts by the share of it inside (4 x 4 samples): counted whole or not at
+    // all by its centre, a wall edge that runs near the cells' centres (the mock-up's 40.5 cm top on a 1 cm
+    // grid) would move the area by a whole row, 2.5 %, with a millimetre of survey pose.
+    constexpr int kSub = 4;
+    double n = 0;
     for (int j = 0; j < nh_; ++j) {
       for (int i = 0; i < na_; ++i) {
         const Cell& c = cells_[std::size_t(j) * na_ + i];
         const Eigen::Vector2d q(a0_ + (i + 0.5) * kCell, h0_ + (j + 0.5) * kCell);
         const bool wall = c.stamp >= 0 ? c.wall >= c.hole : hidden(q);
-        if (wall && outline.contains(q)) ++n;
+        if (!wall) continue;
+        int inside = 0;
+        for (int sj = 0; sj < kSub; ++sj)
+          for (int si = 0; si < kSub; ++si)
+            inside += outline.contains(q + kCell * Eigen::Vector2d((si + 0.5) / kSub - 0.5, (sj + 0.5) / kSub - 0.5));
+        n += double(inside) / (kSub * kSub);
       }
     }
-    return double(n) * kCell * kCell;
+    return n * kCell * kCell;
   }
   /// Centres (along, height) of the cells whose latest observation showed mostly wall.
   std::vector<Eigen::Vector2d> intactCells() const {

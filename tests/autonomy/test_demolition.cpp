@@ -278,3 +278,27 @@ TEST_CASE("a wall smaller than the mock-up: a tube the fitting does not take is 
   CHECK(r.summary.demolished_bricks > 0);
   CHECK(r.summary.progress_error_max_pp <= 4.0);  // the bound of the mock-up's own test above
 }
+
+TEST_CASE("the survey's wall area is the bricks' front area, whatever the survey standoff", "[autonomy][demolition]") {
+  // The progress is the demolished area over this one. The mock-up's top edge (40.5 cm) runs through the
+  // centres of a row of the 1 cm wall map, so an area counted by cell centres moved by a whole row (2.5 %)
+  // with 9 mm of survey standoff; cells the outline crosses now count by the share inside it. Three survey
+  // margins move the standoff by about 3 cm in all.
+  for (const double margin : {0.83, 0.85, 0.87}) {
+    autonomy::SimRobotParams sp;
+    sp.seed = 1;
+    autonomy::SimRobot robot(sp);
+    double truth = 0;
+    for (const auto& b : robot.world().bricks()) truth += (b.max.x() - b.min.x()) * (b.max.y() - b.min.y());
+    autonomy::DemolitionParams dp;
+    dp.seed = 1;
+    dp.survey_margin = margin;
+    dp.max_pushes = 1;
+    const Run r = runLoop(robot, dp);
+    INFO("survey margin " << margin << ": standoff " << r.report.approach.standoff_m << " m, wall area "
+                          << r.report.wall_area_m2 << " m2, bricks' front area " << truth << " m2");
+    REQUIRE(r.report.status == "max_pushes");
+    // Within 1.5 %: the map's 1 cm cells at the wall's edges where wall and background readings tie.
+    CHECK(std::abs(r.report.wall_area_m2 - truth) < 0.015 * truth);
+  }
+}
