@@ -39,11 +39,6 @@ struct Run {
   double segmented = 0, dropped = 0, cpu_percent = 0, cpu_ms_per_cloud = 0, peak_rss_mb = 0;
 };
 
-test::Frame restamped(test::Frame f, const ros::Time& t) {
-  f.cloud.header.stamp = f.tf.header.stamp = f.info.header.stamp = t;
-  return f;
-}
-
 // One node from start to stop: frame 0 (the plane) and four more to warm up, then the 45-cloud stream.
 Run streamOnce(const std::vector<test::Frame>& frames, test::Graph& graph, bool keep_buffers, double t0,
                const std::string& dir) {
@@ -53,30 +48,17 @@ Run streamOnce(const std::vector<test::Frame>& frames, test::Graph& graph, bool 
   if (!graph.connected(30.0)) throw std::runtime_error("demoseg_node did not connect in 30 s:\n" + node.output());
   std::size_t count = graph.statusCount();
   for (std::size_t k = 0; k < 5; ++k) {
-    graph.send(restamped(frames[k], ros::Time(t0 + static_cast<double>(k))));
+    graph.send(test::restamped(frames[k], ros::Time(t0 + static_cast<double>(k))));
     if (graph.waitStatus(++count, 30.0).empty())
       throw std::runtime_error("demoseg_node gave no status for warm-up frame " + std::to_string(k));
   }
   const auto before = graph.waitStatus(count, 1.0).back();
   const std::size_t n = 45;
   const double cpu0 = node.cpuMs();
-  const auto start = ros::WallTime::now();
-  ros::Time last;
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto f = restamped(frames[5 + i % 15], last = ros::Time(t0 + 10.0 + static_cast<double>(i) / 30.0));
-    graph.sendTf(f.tf);
-    graph.send(f, false);
-    const ros::WallTime next = start + ros::WallDuration(static_cast<double>(i + 1) / 30.0);
-    if (next > ros::WallTime::now()) (next - ros::WallTime::now()).sleep();
-  }
-  const double stream_s = (ros::WallTime::now() - start).toSec();
+  const auto sent = graph.stream(frames, 5, 15, n, ros::Time(t0 + 10.0), 30.0);
+  const double stream_s = sent.seconds;
   // The last cloud is never stale: its status closes the run.
-  nlohmann::json end;
-  const auto deadline = ros::WallTime::now() + ros::WallDuration(60.0);
-  while (end.is_null() && ros::WallTime::now() < deadline) {
-    const auto s = graph.waitStatus(count + 1, 1.0);
-    if (!s.empty() && s.back()["stamp"] == last.toSec()) end = s.back();
-  }
+  const nlohmann::json end = graph.statusOf(sent.last, count);
   if (end.is_null()) throw std::runtime_error("no status for the last cloud of the stream in 60 s");
   Run r;
   r.cpu_percent = (node.cpuMs() - cpu0) / stream_s / 10.0;

@@ -9,7 +9,6 @@
 
 #include <chrono>
 #include <cmath>
-
 #include <filesystem>
 
 #include <ros/ros.h>
@@ -220,10 +219,9 @@ namespace {
 // Every cloud brings a few buffers of about 5 MB (roscpp's message, the PCL cloud, the labels cloud). With
 // glibc's default thresholds they go back to the kernel after each frame (unmapped, or trimmed off the heap's
 // top), so each frame page-faults and zeroes them again; perf put 42 % of the node's CPU there, which is what
-// kept it from 30 Hz. Keeping such blocks in the heap (and
-// not trimming it) lets each frame reuse the last frame's memory: measured 43 % of one core at 30 Hz instead
-// of 120 % with drops (docs/ros.md, benchmarks/bench_ros_node.cpp). The cost is a few frames' buffers held
-// after a burst. Called before the first cloud; `~keep_frame_buffers:=false` keeps glibc's defaults.
+// kept it from 30 Hz. Keeping such blocks in the heap (and not trimming it) lets each frame reuse the last
+// frame's memory: on one core, 45 of 45 clouds at 44 % instead of 37 at 89 % (benchmarks/bench_ros_node.cpp,
+// docs/ros.md). The cost is a few frames' buffers held after a burst. Called before the first cloud; `~keep_frame_buffers:=false` keeps glibc's defaults.
 void keepFrameBuffersInHeap() {
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);

@@ -50,6 +50,12 @@ inline std::vector<Frame> bagFrames(const io::Dataset& ds, std::size_t n, const 
   return frames;
 }
 
+/// The frame with its cloud, CameraInfo and transform stamped `t`.
+inline Frame restamped(Frame f, const ros::Time& t) {
+  f.cloud.header.stamp = f.tf.header.stamp = f.info.header.stamp = t;
+  return f;
+}
+
 // This process's side of the graph: the camera's publishers and the node's outputs.
 class Graph {
  public:
@@ -83,6 +89,38 @@ class Graph {
   void sendTf(const geometry_msgs::TransformStamped& t) { tf_.sendTransform(t); }
   /// The cloud alone, at once (the CameraInfo is latched): as fast as the transport takes it.
   void sendCloud(const sensor_msgs::PointCloud2& c) { cloud_.publish(c); }
+
+  struct Stream {
+    ros::Time last;      ///< the stamp of the last cloud sent
+    double seconds = 0;  ///< wall time the stream took
+  };
+  /// `n` clouds paced at `hz` as a camera delivers them: frames[first], ..., frames[first + cycle - 1] over
+  /// and over, the i-th restamped t0 + i / hz, its transform just before it.
+  Stream stream(const std::vector<Frame>& frames, std::size_t first, std::size_t cycle, std::size_t n,
+                const ros::Time& t0, double hz) {
+    Stream out;
+    const auto start = ros::WallTime::now();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Frame f = restamped(frames.at(first + i % cycle), out.last = t0 + ros::Duration(static_cast<double>(i) / hz));
+      sendTf(f.tf);
+      send(f, false);
+      const ros::WallTime next = start + ros::WallDuration(static_cast<double>(i + 1) / hz);
+      if (next > ros::WallTime::now()) (next - ros::WallTime::now()).sleep();
+    }
+    out.seconds = (ros::WallTime::now() - start).toSec();
+    return out;
+  }
+
+  /// Waits (up to `timeout_s`) for the status, past the first `after`, of the cloud stamped `stamp`, as the
+  /// latest one; null on timeout. The last cloud of a burst or a stream is never stale, so it always comes.
+  nlohmann::json statusOf(const ros::Time& stamp, std::size_t after, double timeout_s = 60.0) {
+    const auto end = ros::WallTime::now() + ros::WallDuration(timeout_s);
+    while (ros::WallTime::now() < end) {
+      const auto s = waitStatus(after + 1, 1.0);
+      if (!s.empty() && s.back()["stamp"] == stamp.toSec()) return s.back();
+    }
+    return nullptr;
+  }
 
   /// Waits until `n` status messages arrived in all; returns them (empty on timeout).
   std::vector<nlohmann::json> waitStatus(std::size_t n, double timeout_s = 60.0) {

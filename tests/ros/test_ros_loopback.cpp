@@ -99,15 +99,7 @@ TEST_CASE("demoseg_node drops stale clouds instead of queueing them, and counts 
   ros::WallDuration(0.05).sleep();  // tf and clouds travel on separate connections
   for (std::size_t k = 5; k < 5 + burst; ++k) w.graph.sendCloud(w.frames[k].cloud);
   // The last cloud is always processed: it is never stale.
-  const auto end = ros::WallTime::now() + ros::WallDuration(60.0);
-  nlohmann::json last;
-  while (ros::WallTime::now() < end) {
-    const auto s = w.graph.waitStatus(before + 1, 1.0);
-    if (!s.empty() && s.back()["stamp"] == w.frames[4 + burst].cloud.header.stamp.toSec()) {
-      last = s.back();
-      break;
-    }
-  }
+  const nlohmann::json last = w.graph.statusOf(w.frames[4 + burst].cloud.header.stamp, before);
   REQUIRE(!last.is_null());
   // The last cloud is the last one taken: the progress after it has every count of the burst.
   const std::size_t statuses = w.graph.statusCount() - before;
@@ -138,24 +130,9 @@ TEST_CASE("demoseg_node under a 30 Hz stream: every cloud segmented or dropped, 
   // not matter), restamped 1/30 s apart after the last one sent, and paced at 30 Hz as a Kinect delivers them.
   const std::size_t n = 45;
   const double cpu0 = w.node.cpuMs();
-  const auto start = ros::WallTime::now();
-  ros::Time last_stamp;
-  for (std::size_t i = 0; i < n; ++i) {
-    auto f = w.frames[5 + i % 15];
-    f.cloud.header.stamp = w.frames[19].cloud.header.stamp + ros::Duration(10.0 + static_cast<double>(i) / 30.0);
-    f.tf.header.stamp = f.info.header.stamp = last_stamp = f.cloud.header.stamp;
-    w.graph.sendTf(f.tf);
-    w.graph.send(f, false);
-    const ros::WallTime next = start + ros::WallDuration(static_cast<double>(i + 1) / 30.0);
-    if (next > ros::WallTime::now()) (next - ros::WallTime::now()).sleep();
-  }
-  const double stream_s = (ros::WallTime::now() - start).toSec();
-  nlohmann::json last;
-  const auto end = ros::WallTime::now() + ros::WallDuration(60.0);
-  while (ros::WallTime::now() < end && last.is_null()) {
-    const auto s = w.graph.waitStatus(before + 1, 1.0);
-    if (!s.empty() && s.back()["stamp"] == last_stamp.toSec()) last = s.back();
-  }
+  const auto sent = w.graph.stream(w.frames, 5, 15, n, w.frames[19].cloud.header.stamp + ros::Duration(10.0), 30.0);
+  const double stream_s = sent.seconds;
+  const nlohmann::json last = w.graph.statusOf(sent.last, before);
   REQUIRE(!last.is_null());
   const double cpu = w.node.cpuMs() - cpu0;
   const std::size_t statuses = w.graph.statusCount() - before;
