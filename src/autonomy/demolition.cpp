@@ -263,6 +263,10 @@ struct DemolitionLoop::Impl {
   int stamps = 0;
   std::vector<std::pair<double, double>> failed;  // (along, height) of contacts whose push removed nothing
   std::vector<std::pair<double, double>> plan_failed;  // contacts the planner found no path to
+  // Why each candidate contact of the current pass was not pushed (ContactCheck::status, "no_path" for a
+  // planner failure): a run that ends "done" says what stopped it, which a robot team needs when the wall
+  // still stands (all designated, all out of reach, all demolished are different problems).
+  std::map<std::string, int> pass_rejections;
 
   Impl(RobotInterface& r, DemolitionParams params, const GroundTruth* t)
       : robot(r), p(std::move(params)), truth(t), prop(makeParams(p)) {
@@ -646,8 +650,9 @@ struct DemolitionLoop::Impl {
         if (off != 0.0 && dh <= 0) continue;
         Eigen::Vector3d contact;
         if (!tiltedContact(c.along_m, c.height_m + off, tilt, &contact)) continue;
-        if (nearObstacle(contact)) continue;
-        if (designatedZone(contact, tilt)) {
+        const Near n = nearObstacle(contact);
+        if (n == kObstacleNear) continue;
+        if (n == kDesignatedNear || designatedZone(contact, tilt)) {
           any_designated = true;
           continue;
         }
@@ -792,14 +797,27 @@ struct DemolitionLoop::Impl {
     return false;
   }
 
-  bool nearObstacle(const Eigen::Vector3d& c) const {
+  // Within the tool's radius plus the clearance of a fitted tube or an unexplained reading (kObstacle), else
+  // of a designated primitive only (kDesignated): the run's reasons tell a supervisor's constraint apart.
+  enum Near { kClear, kObstacleNear, kDesignatedNear };
+  Near nearObstacle(const Eigen::Vector3d& c) const {
     const double r = robot.model().params().tool.radius_m + p.obstacle_clearance_m;
     const auto near = [&](const robot::Capsule& k) { return distanceToSegment(c, k.a, k.b) - k.radius < r; };
-    return std::any_of(tubes.begin(), tubes.end(), [&](const Cylinder& t) { return near(robot::capsuleOf(t)); }) ||
-           std::any_of(designated.begin(), designated.end(), near) ||
-           std::any_of(unexplained.begin(), unexplained.end(), near);
+    if (std::any_of(tubes.begin(), tubes.end(), [&](const Cylinder& t) { return near(robot::capsuleOf(t)); }) ||
+        std::any_of(unexplained.begin(), unexplained.end(), near)) {
+      return kObstacleNear;
+    }
+    return std::any_of(designated.begin(), designated.end(), near) ? kDesignatedNear : kClear;
   }
 
+
+  // What the latest snapshot says about the wall at a contact: "unobserved", "demolished", or null (intact).
+  const char* observedStatus(const ContactCheck& c) const {
+    const auto [w, h] = map.counts(c.along_m, c.height_m, p.check_radius_m, last.stamp);
+    if (w + h < p.min_observed_points) return "unobserved";
+    if (double(w) < p.intact_fraction * double(w + h)) return "demolished";
+    return nullptr;
+  }
 
   // Validates one contact against the latest snapshot (item 4); fills status and tilt.
   std::optional<planning::ArmQuery> check(ContactCheck& c, const planning::ArmPlanner& planner, const Pose& T_model_base) {
@@ -817,13 +835,8 @@ struct DemolitionLoop::Impl {
         return std::nullopt;
       }
     }
-    const auto [w, h] = map.counts(c.along_m, c.height_m, p.check_radius_m, last.stamp);
-    if (w + h < p.min_observed_points) {
-      c.status = "unobserved";
-      return std::nullopt;
-    }
-    if (double(w) < p.intact_fraction * double(w + h)) {
-      c.status = "demolished";
+    if (const char* seen = observedStatus(c)) {
+      c.status = seen;
       return std::nullopt;
     }
     double tilt = 0;
@@ -889,14 +902,24 @@ struct DemolitionLoop::Impl {
       // on ties: the camera sees more), then the same for the contacts it leaves, top to bottom in each.
       const double centre = 0.5 * (a0 + a1);
       std::vector<std::vector<bool>> ok(p.standoffs_m.size(), std::vector<bool>(contacts.size(), false));
+      // Per contact: kept off by an obstacle (or only by designated zones) from every standoff.
+      std::vector<bool> all_near(contacts.size(), true), all_designated(contacts.size(), true);
       for (std::size_t k = 0; k < p.standoffs_m.size(); ++k) {
         const Pose base = wf.basePose(centre, p.standoffs_m[k]);
         const robot::CollisionChecker checker = this->checker(base);
         const planning::ArmPlanner planner(checker, plannerParams());
         for (std::size_t n = 0; n < contacts.size(); ++n) {
           double tilt = 0;
-          ok[k][n] = reach(planner, base, contacts[n], &tilt, nullptr).has_value();
+          bool near = false, designated_only = false;
+          ok[k][n] = reach(planner, base, contacts[n], &tilt, nullptr, &near, &designated_only).has_value();
+          all_near[n] = all_near[n] && !ok[k][n] && near;
+          all_designated[n] = all_designated[n] && !ok[k][n] && designated_only;
         }
+      }
+      for (std::size_t n = 0; n < contacts.size(); ++n) {
+        if (std::any_of(ok.begin(), ok.end(), [n](const std::vector<bool>& o) { return bool(o[n]); })) continue;
+        const char* seen = observedStatus(contacts[n]);
+        ++pass_rejections[seen ? seen : all_designated[n] ? "designated" : all_near[n] ? "obstacle" : "unreachable"];
       }
       std::vector<bool> left(contacts.size(), true);
       for (;;) {
@@ -1220,6 +1243,7 @@ struct DemolitionLoop::Impl {
     int step = 0;
     const double brick_face = p.brick_size_m.x() * p.brick_size_m.y();
     for (int pass = 0;; ++pass) {
+      pass_rejections.clear();
       const std::vector<Subtask> tasks = plan(wf.along(baseEstimate(last).translation()));
       int pushed_this_pass = 0;
       for (const Subtask& t : tasks) {
@@ -1255,6 +1279,7 @@ struct DemolitionLoop::Impl {
           for (; next < t.contacts.size() && !query; ++next) {
             ContactCheck c = t.contacts[next];
             query = check(c, planner, T_model_base);
+            if (!query) ++pass_rejections[c.status];
             checked.push_back(c);
             if (query) chosen = c;
           }
@@ -1273,6 +1298,7 @@ struct DemolitionLoop::Impl {
           s.plan_ms = plan.total_cpu_ms;
           if (!plan.ok()) {
             plan_failed.emplace_back(chosen.along_m, chosen.height_m);
+            ++pass_rejections["no_path"];
             rep.steps.push_back(s);  // logged, not a push: the arm did not move
             continue;  // a clean skip: the contact stays unvisited, nothing moved
           }
@@ -1343,6 +1369,17 @@ struct DemolitionLoop::Impl {
     }
     rep.status = "done";
     rep.message = "no valid contact point left";
+    rep.last_pass_rejections = pass_rejections;
+    if (!pass_rejections.empty()) {
+      // Most frequent reason first: the one a supervisor acts on.
+      std::vector<std::pair<std::string, int>> by(pass_rejections.begin(), pass_rejections.end());
+      std::stable_sort(by.begin(), by.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
+      int total = 0;
+      for (const auto& b : by) total += b.second;
+      rep.message += " (" + std::to_string(total) + " candidates in the last pass:";
+      for (std::size_t i = 0; i < by.size(); ++i) rep.message += (i ? ", " : " ") + std::to_string(by[i].second) + " " + by[i].first;
+      rep.message += ")";
+    }
     return finish(rep);
   }
 

@@ -189,6 +189,7 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
   nlohmann::json log;
   log["status"] = r.status;
   log["message"] = r.message;
+  log["last_pass_rejections"] = r.last_pass_rejections;  // {} unless status "done"
   log["wall_area_m2"] = r.wall_area_m2;
   log["approach"] = {{"search_turns", r.approach.search_turns},
                      {"iterations", r.approach.iterations},

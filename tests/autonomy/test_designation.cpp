@@ -269,6 +269,18 @@ TEST_CASE("a wall with every brick behind a designated walled-in tube: nothing i
   REQUIRE(designated == static_cast<std::size_t>(autonomy::SimRobotParams{}.wall.courses));
   CHECK(rep.status == "done");
   CHECK_THAT(rep.message, Catch::Contains("no valid contact point"));
+  // And why: the designated zones keep most candidates off (those near a fitted tube of the mock-up's own
+  // count as "obstacle"); nothing was demolished, so no candidate may be rejected as such.
+  int total = 0;
+  for (const auto& [why, n] : rep.last_pass_rejections) total += n;
+  const auto count = [&](const char* why) {
+    const auto it = rep.last_pass_rejections.find(why);
+    return it == rep.last_pass_rejections.end() ? 0 : it->second;
+  };
+  CHECK(total > 0);
+  CHECK(2 * count("designated") > total);
+  CHECK(count("demolished") == 0);
+  CHECK_THAT(rep.message, Catch::Contains(std::to_string(count("designated")) + " designated"));
   CHECK(rep.designated.tubes.size() == designated);
   CHECK(rep.steps.empty());
   CHECK(robot.pushTips().empty());

@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -247,6 +248,9 @@ struct DemolitionReport {
   int collisions = 0;
   Designated designated;                  ///< what the loop kept away from (model frame)
   std::vector<std::string> designation_rejected;  ///< per refused primitive: which, where, why
+  /// Status "done": why the candidate contacts of the last pass were not pushed, by ContactCheck::status
+  /// ("no_path": the planner found none), each candidate once; empty when the wall had no candidate left.
+  std::map<std::string, int> last_pass_rejections;
   RgbImage final_view;
   SceneSnapshot final_scene;              ///< from the survey pose at the end
 };
