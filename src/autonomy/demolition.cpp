@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <cstdio>
+#include <cstdlib>
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -219,6 +220,7 @@ void DemolitionParams::validate() const {
   if (max_pushes < 0) fail("max_pushes must be >= 0");
   if (max_dead_reckoned < 0 || max_resurveys < 0) fail("max_dead_reckoned and max_resurveys must be >= 0");
   if (max_degraded_retakes < 0 || max_degraded_retakes > 100) fail("max_degraded_retakes must be in [0, 100]");
+  if (!(wide_view_margin_px < 200)) fail("wide_view_margin_px must be < 200 (negative: off)");
 }
 
 struct DemolitionLoop::Impl {
@@ -267,6 +269,9 @@ struct DemolitionLoop::Impl {
   // planner failure): a run that ends "done" says what stopped it, which a robot team needs when the wall
   // still stands (all designated, all out of reach, all demolished are different problems).
   std::map<std::string, int> pass_rejections;
+  // The last snapshot from a backed-off pose (wideStandoff), while no push has changed the wall since.
+  std::optional<Frame> wide_frame;
+  std::optional<Frame> subtask_anchor;  // the working pose's view after relocating to it (returnTo)
 
   Impl(RobotInterface& r, DemolitionParams params, const GroundTruth* t)
       : robot(r), p(std::move(params)), truth(t), prop(makeParams(p)) {
@@ -401,7 +406,9 @@ struct DemolitionLoop::Impl {
   // so the camera pose is the previous one: registering again would only add its noise to the diff. After a
   // relocation the pose comes from registration to the survey; if that is lost, from odometry since the last
   // registered frame (flagged), at most max_dead_reckoned times in a row.
-  void perceive(Frame& f, bool moved, std::string* why) {
+  // `observe`: write the frame into the wall map. A wide view (wideStandoff) does not: the contact checks
+  // read what the working poses saw, under their poses, and a wide view's pose may come from a pair.
+  void perceive(Frame& f, bool moved, std::string* why, bool observe = true) {
     const Frame prev = f;
     f.snap = robot.snapshot();
     f.readings = readingsOf(f.snap.depth);
@@ -420,7 +427,7 @@ struct DemolitionLoop::Impl {
     f.stamp = stamps++;
     // A degraded frame's pose or view is suspect (a slide it re-localised, an occluder, blur): the wall map,
     // which every contact check reads, keeps what it had; the retake observes instead.
-    if (f.result.status != FrameStatus::Degraded)
+    if (observe && f.result.status != FrameStatus::Degraded)
       map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
   }
   static std::size_t readingsOf(const DepthImage& d) {
@@ -436,11 +443,11 @@ struct DemolitionLoop::Impl {
   // Retakes from where the robot stands (the camera settles, a person walks on, a whole frame follows a
   // dropped one; an odometry fault the propagator re-localised is gone from the next frame, which chains from
   // the corrected pose). Returns the number of retakes.
-  int retakeIfNeeded(Frame& f, bool moved, std::string* why) {
+  int retakeIfNeeded(Frame& f, bool moved, std::string* why, bool observe = true) {
     int n = 0;
     while (n < p.max_degraded_retakes && needsRetake(f)) {
       ++n;
-      perceive(f, moved, why);
+      perceive(f, moved, why, observe);
     }
     if (!torn(f)) good_readings = f.readings;
     return n;
@@ -1146,6 +1153,99 @@ struct DemolitionLoop::Impl {
     return s;
   }
 
+  // ---- measuring from farther back (wide_view_margin_px) ------------------------------------------------
+  // What a push at `c` may take or make fall: its brick, whose joints the loop does not know (a unit either
+  // side along the course), and the course above; clipped to the surveyed wall.
+  std::array<Eigen::Vector3d, 4> pushRegion(const ContactCheck& c) const {
+    const double H = p.brick_size_m.y(), W = p.brick_size_m.x();
+    const double h0 = std::max(0.0, std::floor(c.height_m / H) * H), h1 = std::min(wall_top_m, h0 + 2 * H);
+    const double a0 = std::max(wall_left_m, c.along_m - W), a1 = std::min(wall_right_m, c.along_m + W);
+    return {wf.point(a0, h0), wf.point(a1, h0), wf.point(a1, h1), wf.point(a0, h1)};
+  }
+  // A planar quadrilateral in front of a pinhole camera is inside its image when its corners are.
+  bool inView(const Pose& T_model_cam, const CameraIntrinsics& c, const std::array<Eigen::Vector3d, 4>& q) const {
+    const Pose T_cam_model = T_model_cam.inverse();
+    const double m = p.wide_view_margin_px;
+    return std::all_of(q.begin(), q.end(), [&](const Eigen::Vector3d& x) {
+      double u = 0, v = 0;
+      return project(c, T_cam_model * x, &u, &v) && u >= m && u <= c.width - 1 - m && v >= m && v <= c.height - 1 - m;
+    });
+  }
+  // The nearest standoff behind the working one (2 cm grid) from which the push's region is in view, up to
+  // the survey's; nullopt when the working pose sees it (or the check is off).
+  std::optional<double> wideStandoff(const ContactCheck& c, double along, double working, const CameraIntrinsics& cam) const {
+    if (p.wide_view_margin_px < 0) return std::nullopt;
+    const auto region = pushRegion(c);
+    if (inView(baseEstimate(last) * T_base_cam, cam, region)) return std::nullopt;
+    const double survey = wf.front(T_cam_base.translation());
+    for (double d = working + 0.02; d < survey; d += 0.02) {
+      if (inView(wf.basePose(along, d) * T_base_cam, cam, region)) return d;
+    }
+    return std::max(working, survey);  // the wall's whole view: the best there is
+  }
+  bool registered(const Frame& f) const { return !f.dead_reckoned && f.result.status == FrameStatus::Ok; }
+  // `after` registered to `before` directly (odometry IA + ICP on the pair, no reference): late in the task
+  // the survey's reference no longer overlaps enough, but two views from the same pose differ by one push.
+  // Both cropped half a metre behind the wall, as the survey is, so that the room does not steer ICP.
+  std::optional<Pose> pairPose(const Frame& before, const Frame& after) const {
+    PropagatorParams pp = variantParams("odom-naive-nofeedback");
+    pp.setSeed(p.seed);
+    Propagator pair(pp);
+    const double range = wf.front(before.T_model_cam.translation()) + 0.5;
+    try {
+      pair.process(cropped(before.snap.depth, range, before.snap.camera.depth_scale), before.snap.camera,
+                   before.snap.odometry_camera, before.snap.time_s);
+    } catch (const DataError&) {
+      return std::nullopt;
+    }
+    const FrameResult r = pair.process(cropped(after.snap.depth, range, after.snap.camera.depth_scale), after.snap.camera,
+                                       after.snap.odometry_camera, after.snap.time_s);
+    if (r.status != FrameStatus::Ok) return std::nullopt;
+    return r.pose;
+  }
+  // A pose found after perceive() observed the wall map with its first one: the frame is observed again
+  // under a new stamp (the contact checks read only the latest stamp).
+  void repose(Frame& f, const Pose& T_model_cam, bool dead_reckoned, bool observe) {
+    f.T_model_cam = T_model_cam;
+    f.dead_reckoned = dead_reckoned;
+    f.stamp = stamps++;
+    if (observe && f.result.status != FrameStatus::Degraded)
+      map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
+  }
+  // Back to the working pose from a wide view. Registered to the reference, it is any relocation's end.
+  // Otherwise it is registered to `anchor`, the view this working pose had when the robot relocated to it
+  // (the same pose, the same wall but for the sub-task's pushes): its pose is then as good as that view's,
+  // and returns do not chain (each one registered to the one before would add up their ICP errors: two
+  // seeds of the 1.0 x 0.6 m wall drove a tilted tool into the course below that way). Only if that fails
+  // too does it go the way of a relocation without registration (toward max_dead_reckoned), and that
+  // relocation's view is the anchor from then on.
+  bool returnTo(const Frame& anchor, const Subtask& t, SubtaskLog& log, std::string* why) {
+    const Pose target = wf.basePose(0.5 * (t.a0 + t.a1), t.standoff);
+    for (int it = 0; it < p.max_relocate_iterations; ++it) {
+      const Eigen::Vector3d inc = increment(baseEstimate(last), target);
+      if (it > 0 && std::hypot(inc.x(), inc.y()) < p.relocate_tol_m && std::abs(inc.z()) < p.relocate_tol_deg * kDeg) break;
+      robot.moveBase(inc.x(), inc.y(), inc.z());
+      perceive(last, true, why);
+      log.retakes += retakeIfNeeded(last, true, why);
+      if (registered(last)) continue;
+      const std::optional<Pose> T = pairPose(anchor, last);
+      if (!T) {
+        if (!relocate(t, log, why)) return false;
+        subtask_anchor = last;
+        return true;
+      }
+      repose(last, anchor.T_model_cam * *T, anchor.dead_reckoned, true);
+    }
+    return true;
+  }
+  // Drives to (along, standoff) and takes a snapshot there (one move: it only has to see).
+  void lookFrom(double along, double standoff, std::string* why) {
+    const Eigen::Vector3d inc = increment(baseEstimate(last), wf.basePose(along, standoff));
+    robot.moveBase(inc.x(), inc.y(), inc.z());
+    perceive(last, true, why, false);
+    retakeIfNeeded(last, true, why, false);
+  }
+
   // ---- the loop ----------------------------------------------------------------------------------------
   bool resurvey(std::string* why) {
     if (resurveys >= p.max_resurveys) return false;
@@ -1262,6 +1362,7 @@ struct DemolitionLoop::Impl {
           return finish(rep);
         }
         rep.subtasks.push_back(slog);
+        subtask_anchor = last;
         for (std::size_t next = 0; next < t.contacts.size();) {
           if (step >= max_pushes) {
             rep.status = "max_pushes";
@@ -1284,16 +1385,51 @@ struct DemolitionLoop::Impl {
             if (query) chosen = c;
           }
           if (!query) break;
-          const double cpu_check = threadCpuMs() - cpu0;
+          double cpu_check = threadCpuMs() - cpu0;
+          // Out of the working view: the before snapshot from farther back (the last wide one if no push
+          // since and it sees the region), then back to work, where the contact is checked again.
+          const double along = 0.5 * (t.a0 + t.a1);
+          const std::optional<double> wide = wideStandoff(chosen, along, t.standoff, last.snap.camera);
+          std::optional<Frame> wide_before;
+          Pose T_model_base_now = T_model_base;
+          std::optional<robot::CollisionChecker> checker_now;
+          std::optional<planning::ArmPlanner> planner_now;
+          if (wide && wide_frame && inView(wide_frame->T_model_cam, wide_frame->snap.camera, pushRegion(chosen))) {
+            wide_before = *wide_frame;  // seen from there after the last push: no need to go back
+          } else if (wide) {
+            std::string ignored;
+            lookFrom(along, *wide, &ignored);
+            wide_before = wide_frame = last;
+            std::string why2;
+            SubtaskLog scratch = slog;
+            if (!returnTo(*subtask_anchor, t, scratch, &why2)) {
+              rep.status = "lost";
+              rep.message = "tracking lost returning to sub-task " + std::to_string(slog.index) + " after a wide view: " + why2;
+              return finish(rep);
+            }
+            const double cpu2 = threadCpuMs();
+            T_model_base_now = baseEstimate(last);
+            checker_now.emplace(this->checker(T_model_base_now));
+            planner_now.emplace(*checker_now, plannerParams());
+            ContactCheck again = t.contacts[next - 1];
+            query = check(again, *planner_now, T_model_base_now);
+            cpu_check += threadCpuMs() - cpu2;
+            if (!query) {
+              ++pass_rejections[again.status];
+              continue;  // from where it now stands the contact is not valid: the next one
+            }
+            chosen = again;
+          }
+          const planning::ArmPlanner& use = planner_now ? *planner_now : planner;
           StepLog s;
           s.step = step;
           s.subtask = slog.index;
-          s.base_estimate = T_model_base;
+          s.base_estimate = T_model_base_now;
           if (truth) s.base_true = truth->trueBase();
           s.contact = chosen;
           s.contacts_checked = int(checked.size());
           s.contacts_rejected = int(checked.size()) - 1;
-          const planning::ArmPlan plan = planner.plan(*query);
+          const planning::ArmPlan plan = use.plan(*query);
           s.plan_status = planning::statusName(plan.status);
           s.plan_ms = plan.total_cpu_ms;
           if (!plan.ok()) {
@@ -1306,24 +1442,55 @@ struct DemolitionLoop::Impl {
           s.collision = ex.collision;
           s.collision_what = ex.what;
           if (ex.collision) ++rep.collisions;
-          // Verify: snapshot, propagate, diff against the snapshot the contact was chosen on.
+          // Verify: snapshot, propagate, diff against the snapshot the contact was chosen on (or the wide one).
           Frame before = last;
           std::string lost;
+          wide_frame.reset();  // the wall has changed
           perceive(last, false, &lost);
           // A degraded verification snapshot (someone stepped in, the camera shook from the push) would put
           // its occluder or blur into the diff, and a dropped frame its holes: look again from the same pose.
           s.retakes = retakeIfNeeded(last, false, &lost);
+          std::optional<Frame> work_after;  // set when the robot went to look from farther back
+          bool measure_at_work = false;
+          if (wide_before && !torn(last)) {
+            // From where the wide before was taken; the pair is used only if both registered, else the
+            // working pose's pair measures what it sees.
+            work_after = last;
+            const Eigen::Vector3d b = baseEstimate(*wide_before).translation();
+            lookFrom(wf.along(b), wf.front(b), &lost);
+            // Both registered to the reference: their poses. Otherwise the pair registered to itself, the
+            // after's pose through the before's (odometry's, when that is dead-reckoned: the diff then
+            // re-fits its plane, below). Else the working pose's pair measures what it sees.
+            std::optional<Pose> T_pair;
+            if (!(registered(last) && registered(*wide_before))) {
+              T_pair = pairPose(*wide_before, last);
+              if (T_pair) {
+                repose(last, wide_before->T_model_cam * *T_pair, wide_before->dead_reckoned, false);
+                s.pair_registered = true;
+              }
+            }
+            wide_frame = last;
+            if ((registered(last) && registered(*wide_before)) || T_pair) {
+              before = *wide_before;
+              s.measured_standoff_m = wf.front(baseEstimate(last).translation());
+            } else {
+              measure_at_work = true;
+            }
+          }
+          // What the diff compares `before` with: the robot may stand at the wide pose (`last`) while a
+          // failed wide pair leaves the working pose's pair to measure.
+          const Frame& after = measure_at_work ? *work_after : last;
           // Still without readings: the sensor has failed, not the tracking. Say so and stop.
-          if (torn(last)) {
+          if (torn(after)) {
             rep.status = "lost";
             rep.message = "no usable snapshot after push " + std::to_string(step) + " in " +
-                          std::to_string(s.retakes + 1) + " tries: " + std::to_string(last.readings) +
+                          std::to_string(s.retakes + 1) + " tries: " + std::to_string(after.readings) +
                           " depth readings, against " + std::to_string(good_readings) + " in the last one used";
             rep.steps.push_back(s);
             return finish(rep);
           }
           const double cpu1 = threadCpuMs();
-          const Pose T_before_after = before.T_model_cam.inverse() * last.T_model_cam;
+          const Pose T_before_after = before.T_model_cam.inverse() * after.T_model_cam;
           change::Scan scan_before = scanOf(before.snap.depth, before.snap.camera, Pose::Identity());
           Plane wall_before = plane0.transformed(before.T_model_cam.inverse());
           // A dead-reckoned pose is off by millimetres along the wall's normal (5-6 mm on the mock-up's
@@ -1339,22 +1506,22 @@ struct DemolitionLoop::Impl {
             }
           }
           const change::DiffResult diff =
-              detector.run(scan_before, scanOf(last.snap.depth, last.snap.camera, T_before_after), wall_before);
+              detector.run(scan_before, scanOf(after.snap.depth, after.snap.camera, T_before_after), wall_before);
           const change::StepProgress sp = tracker->addStep(diff, before.T_model_cam);
           s.measured_area_m2 = diff.area_m2;
           if (diff.area_m2 < p.failed_push_fraction * brick_face) failed.emplace_back(chosen.along_m, chosen.height_m);
           s.progress = rep.wall_area_m2 > 0 ? sp.cumulative_area_m2 / rep.wall_area_m2 : 0.0;
-          s.frame_status = toString(last.result.status);
-          if (last.result.status != FrameStatus::Ok) s.frame_message = last.result.message;
-          s.dead_reckoned = last.dead_reckoned;
-          s.perception_ms = cpu_check + (threadCpuMs() - cpu1) + last.result.time_ms;
+          s.frame_status = toString(after.result.status);
+          if (after.result.status != FrameStatus::Ok) s.frame_message = after.result.message;
+          s.dead_reckoned = after.dead_reckoned;
+          s.perception_ms = cpu_check + (threadCpuMs() - cpu1) + after.result.time_ms;
           if (truth) {
             s.truth = truth->lastPush();
             s.true_progress = truth->trueProgress();
           }
           if (views) {
-            s.view = view(last, checked, &chosen, bannerText(step, s.progress));
-            s.scene = scene(last, &chosen);
+            s.view = view(after, checked, &chosen, bannerText(step, s.progress));
+            s.scene = scene(after, &chosen);
           }
           rep.progress = s.progress;
           ++step;
@@ -1363,6 +1530,16 @@ struct DemolitionLoop::Impl {
           s.view = RgbImage();
           s.scene = SceneSnapshot();  // a run keeps its clouds on disk, not in the report
           rep.steps.push_back(std::move(s));
+          if (work_after) {
+            // Back to work for the next contact (wide_frame stays the next push's before, if it sees there).
+            std::string why2;
+            SubtaskLog scratch = slog;
+            if (next < t.contacts.size() && !returnTo(*subtask_anchor, t, scratch, &why2)) {
+              rep.status = "lost";
+              rep.message = "tracking lost returning to sub-task " + std::to_string(slog.index) + " after a wide view: " + why2;
+              return finish(rep);
+            }
+          }
         }
       }
       if (pushed_this_pass == 0) break;

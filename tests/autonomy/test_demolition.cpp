@@ -302,3 +302,50 @@ TEST_CASE("the survey's wall area is the bricks' front area, whatever the survey
     CHECK(std::abs(r.report.wall_area_m2 - truth) < 0.015 * truth);
   }
 }
+
+TEST_CASE("on a wall taller than the working view, the opt-in wide view measures the top courses' pushes",
+          "[autonomy][demolition]") {
+  // Issue 7 item 8's 1.0 x 0.6 m wall of 10 x 5 x 4 cm bricks: at the 0.66 m working standoff the camera
+  // sees about 0.5 m of it, and the loop starts at the top course, so its first pushes are partly out of
+  // view. Measured from the working pose they come out short by the part out of view (the physics: the
+  // diff cannot count what neither snapshot sees); measured from the backed-off pose (wide_view_margin_px)
+  // they must come within the issue's 10 % of the truth. The option is off by default: on seeds 2 and 4 of
+  // this wall it changed the working poses and an upward-tilted approach then touched the course below
+  // (docs/autonomy.md); these two seeds' first pushes do not, and the collision count is asserted anyway.
+  for (const std::uint64_t seed : {1u, 3u}) {
+    const Eigen::Vector3d brick(0.10, 0.05, 0.04);
+    double worst[2] = {0, 0};
+    int wide_pushes = 0, measured = 0;
+    for (const double margin : {-1.0, 4.0}) {
+      autonomy::SimRobot robot(autonomy::simWall(seed, 1.0, 0.6, 3, 0, &brick));
+      autonomy::DemolitionParams dp;
+      dp.seed = seed;
+      dp.brick_size_m = brick;
+      dp.max_pushes = 10;
+      dp.wide_view_margin_px = margin;
+      const Run r = runLoop(robot, dp);
+      INFO("seed " << seed << ", margin " << margin << ": " << r.report.status << ": " << r.report.message);
+      REQUIRE(r.report.status == "max_pushes");
+      CHECK(r.summary.collisions == 0);
+      for (const auto& s : r.report.steps) {
+        if (!s.truth || s.truth->removed_area_m2 <= 0) continue;
+        const double err = std::abs(s.measured_area_m2 - s.truth->removed_area_m2) / s.truth->removed_area_m2;
+        worst[margin > 0] = std::max(worst[margin > 0], err);
+        if (margin > 0) {
+          ++measured;
+          if (s.measured_standoff_m > r.report.subtasks.front().standoff_m + 0.05) ++wide_pushes;
+        }
+      }
+    }
+    INFO("seed " << seed << ": worst push area error " << 100 * worst[0] << " % from the working pose, "
+                 << 100 * worst[1] << " % wide, " << wide_pushes << " of " << measured << " pushes measured wide");
+    // Many of the first pushes remove nothing (a top brick the course above does not hold is pushed by its
+    // neighbour's push): at least two that removed a brick, from the wide pose.
+    CHECK(measured >= 2);
+    CHECK(wide_pushes >= 2);
+    CHECK(worst[0] > 0.10);   // from the working pose the top course is partly out of view
+    CHECK(worst[1] <= 0.10);  // the issue's bound
+    WARN("seed " << seed << ": worst push area error " << 100 * worst[0] << " % from the working pose, "
+                 << 100 * worst[1] << " % wide");
+  }
+}

@@ -133,6 +133,17 @@ struct DemolitionParams {
   std::vector<double> approach_tilts_deg{0, 15, -15, 30, -30, 45, -45};  ///< down positive
   double max_approach_deviation_deg = 25;  ///< sideways, off joint 1's axis
   double failed_push_fraction = 0.2;     ///< a push measured below this fraction of a brick face removed nothing
+  /// Opt-in (off by default, see docs/autonomy.md): a push whose brick, its neighbours in the course and
+  /// the course above (what the push may take or make fall) are not all this many pixels inside the working
+  /// pose's view is measured from farther back: before and after snapshots from a pose backed off along the
+  /// normal (the nearest, on a 2 cm grid, up to the survey standoff, that sees them), then back to work. At
+  /// the 0.66 m working standoff the Kinect's 43 deg vertical view spans about 0.5 m of wall, so on walls
+  /// taller than that the top courses are otherwise only partly in the diff. 4 px is a good value: the diff
+  /// reads up to the image's last rows, and the bottom course's foot lies within 8 px of them at the
+  /// mock-up's working poses. Off because the extra base moves change the working poses, and on two of six
+  /// seeds of the 1.0 x 0.6 m wall an upward-tilted approach then touched the course below (an approach
+  /// geometry margin the loop does not model yet). Negative: off.
+  double wide_view_margin_px = -1;
   // Low level (item 5).
   double push_depth_m = 0.02;
   std::uint32_t planner_seed = 1;
@@ -203,6 +214,10 @@ struct StepLog {
   bool collision = false;
   std::string collision_what;
   double measured_area_m2 = 0;
+  /// The push was measured from a backed-off pose (wide_view_margin_px): its standoff, else 0.
+  double measured_standoff_m = 0;
+  /// That pair was registered to itself (the reference no longer overlapped enough), not to the reference.
+  bool pair_registered = false;
   /// The diff's wall plane was re-fitted to the intact face (a dead-reckoned pose; refitFacePlane): by how
   /// much it moved at the contact and turned.
   bool plane_refit = false;

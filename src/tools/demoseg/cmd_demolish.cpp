@@ -142,6 +142,7 @@ void addDemolish(CLI::App& app, Runner& run) {
     double wall_width = 0, wall_height = 0;
     std::vector<double> brick;
     int tubes = -1, walled_in = -1, max_pushes = 0;
+    double wide_view_margin = autonomy::DemolitionParams{}.wide_view_margin_px;
     bool designation = false, tubes_only = false, no_step_views = false, quiet = false, ros = false;
   };
   auto o = std::make_shared<Options>();
@@ -161,6 +162,10 @@ void addDemolish(CLI::App& app, Runner& run) {
   cmd->add_flag("--tubes-only", o->tubes_only, "with --designation: designate the walled-in tubes, no no-go region");
   cmd->add_flag("--no-step-views", o->no_step_views, "skip the per-step augmented PNGs and 3D scenes (steps/step_NNN.{png,pcd,json})");
   cmd->add_flag("--quiet", o->quiet, "print only the summary line");
+  cmd->add_option("--wide-view-margin", o->wide_view_margin,
+                  "measure a push from farther back when what it may take is not this many pixels inside the working view "
+                  "(negative, the default: never; 4 is a good value, see docs/autonomy.md)")
+      ->capture_default_str();
   cmd->add_option("--max-pushes", o->max_pushes,
                   "stop after this many pushes (status max_pushes, exit 4; default 0: three per brick of the surveyed wall)")
       ->check(CLI::NonNegativeNumber);
@@ -199,6 +204,7 @@ void addDemolish(CLI::App& app, Runner& run) {
       dp.brick_size_m = brick;  // the masonry unit is known to the crew
       dp.seed = o->seed;
       dp.max_pushes = o->max_pushes;
+      dp.wide_view_margin_px = o->wide_view_margin;
       autonomy::DemolitionLoop loop(robot, dp, &robot);
       prepareRunFolder(o->out);
       std::optional<autonomy::DesignationRun> designation;
