@@ -1212,13 +1212,12 @@ struct DemolitionLoop::Impl {
     if (observe && f.result.status != FrameStatus::Degraded)
       map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
   }
-  // Back to the working pose from a wide view. Registered to the reference, it is any relocation's end.
-  // Otherwise it is registered to `anchor`, the view this working pose had when the robot relocated to it
-  // (the same pose, the same wall but for the sub-task's pushes): its pose is then as good as that view's,
-  // and returns do not chain (each one registered to the one before would add up their ICP errors: two
-  // seeds of the 1.0 x 0.6 m wall drove a tilted tool into the course below that way). Only if that fails
-  // too does it go the way of a relocation without registration (toward max_dead_reckoned), and that
-  // relocation's view is the anchor from then on.
+  // Back to the working pose from a wide view, registered to `anchor`, the view this working pose had when
+  // the robot relocated to it (the same pose, the same wall but for the sub-task's pushes): its pose is then
+  // that view's, not a new sample of the reference registration's error (with those, an upward-tilted tool
+  // touched the course below on seed 2 of the 1.0 x 0.6 m wall), and returns do not chain (each registered
+  // to the one before would add up their errors). Else registered to the reference, else it goes the way of
+  // a relocation without registration (toward max_dead_reckoned), whose view is the anchor from then on.
   bool returnTo(const Frame& anchor, const Subtask& t, SubtaskLog& log, std::string* why) {
     const Pose target = wf.basePose(0.5 * (t.a0 + t.a1), t.standoff);
     for (int it = 0; it < p.max_relocate_iterations; ++it) {
@@ -1227,14 +1226,14 @@ struct DemolitionLoop::Impl {
       robot.moveBase(inc.x(), inc.y(), inc.z());
       perceive(last, true, why);
       log.retakes += retakeIfNeeded(last, true, why);
-      if (registered(last)) continue;
-      const std::optional<Pose> T = pairPose(anchor, last);
-      if (!T) {
-        if (!relocate(t, log, why)) return false;
-        subtask_anchor = last;
-        return true;
+      if (const std::optional<Pose> T = pairPose(anchor, last)) {
+        repose(last, anchor.T_model_cam * *T, anchor.dead_reckoned, true);
+        continue;
       }
-      repose(last, anchor.T_model_cam * *T, anchor.dead_reckoned, true);
+      if (registered(last)) continue;
+      if (!relocate(t, log, why)) return false;
+      subtask_anchor = last;
+      return true;
     }
     return true;
   }
@@ -1458,16 +1457,13 @@ struct DemolitionLoop::Impl {
             work_after = last;
             const Eigen::Vector3d b = baseEstimate(*wide_before).translation();
             lookFrom(wf.along(b), wf.front(b), &lost);
-            // Both registered to the reference: their poses. Otherwise the pair registered to itself, the
-            // after's pose through the before's (odometry's, when that is dead-reckoned: the diff then
-            // re-fits its plane, below). Else the working pose's pair measures what it sees.
-            std::optional<Pose> T_pair;
-            if (!(registered(last) && registered(*wide_before))) {
-              T_pair = pairPose(*wide_before, last);
-              if (T_pair) {
-                repose(last, wide_before->T_model_cam * *T_pair, wide_before->dead_reckoned, false);
-                s.pair_registered = true;
-              }
+            // The pair registered to itself (two views from one pose, one push apart), the after's pose
+            // through the before's (odometry's, when that is dead-reckoned: the diff then re-fits its plane,
+            // below); else both registered to the reference; else the working pose's pair measures.
+            const std::optional<Pose> T_pair = pairPose(*wide_before, last);
+            if (T_pair) {
+              repose(last, wide_before->T_model_cam * *T_pair, wide_before->dead_reckoned, false);
+              s.pair_registered = true;
             }
             wide_frame = last;
             if ((registered(last) && registered(*wide_before)) || T_pair) {

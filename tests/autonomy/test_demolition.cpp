@@ -309,9 +309,9 @@ TEST_CASE("on a wall taller than the working view, the opt-in wide view measures
   // sees about 0.5 m of it, and the loop starts at the top course, so its first pushes are partly out of
   // view. Measured from the working pose they come out short by the part out of view (the physics: the
   // diff cannot count what neither snapshot sees); measured from the backed-off pose (wide_view_margin_px)
-  // they must come within the issue's 10 % of the truth. The option is off by default: on seeds 2 and 4 of
-  // this wall it changed the working poses and an upward-tilted approach then touched the course below
-  // (docs/autonomy.md); these two seeds' first pushes do not, and the collision count is asserted anyway.
+  // they must come within the issue's 10 % of the truth. This tests the measurement only: the option is off
+  // by default because whole runs with it end lost and one seed in six (seed 6) collides late in the task
+  // (docs/autonomy.md); the collision count of these first pushes is asserted anyway.
   for (const std::uint64_t seed : {1u, 3u}) {
     const Eigen::Vector3d brick(0.10, 0.05, 0.04);
     double worst[2] = {0, 0};

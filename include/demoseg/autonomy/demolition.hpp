@@ -140,9 +140,11 @@ struct DemolitionParams {
   /// the 0.66 m working standoff the Kinect's 43 deg vertical view spans about 0.5 m of wall, so on walls
   /// taller than that the top courses are otherwise only partly in the diff. 4 px is a good value: the diff
   /// reads up to the image's last rows, and the bottom course's foot lies within 8 px of them at the
-  /// mock-up's working poses. Off because the extra base moves change the working poses, and on two of six
-  /// seeds of the 1.0 x 0.6 m wall an upward-tilted approach then touched the course below (an approach
-  /// geometry margin the loop does not model yet). Negative: off.
+  /// mock-up's working poses. Off because it is not safe yet: the extra views and returns need poses the
+  /// reference no longer gives late in the task, registering the views to each other leaves the translation
+  /// along the wall to the bricks' joints and holes (a wall and a floor are two planes), and on the
+  /// 1.0 x 0.6 m wall one seed in six then drove the tool into a tube at the wall's end (docs/autonomy.md).
+  /// Negative: off.
   double wide_view_margin_px = -1;
   // Low level (item 5).
   double push_depth_m = 0.02;
