@@ -8,7 +8,6 @@
 #include <cmath>
 #include <limits>
 #include <cstdio>
-#include <cstdlib>
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -1452,8 +1451,7 @@ struct DemolitionLoop::Impl {
           std::optional<Frame> work_after;  // set when the robot went to look from farther back
           bool measure_at_work = false;
           if (wide_before && !torn(last)) {
-            // From where the wide before was taken; the pair is used only if both registered, else the
-            // working pose's pair measures what it sees.
+            // The after view from where the wide before was taken.
             work_after = last;
             const Eigen::Vector3d b = baseEstimate(*wide_before).translation();
             lookFrom(wf.along(b), wf.front(b), &lost);
