@@ -1236,6 +1236,15 @@ struct DemolitionLoop::Impl {
     }
     return true;
   }
+  // returnTo the sub-task's working pose; false with the report's status "lost" and why.
+  bool backToWork(const Subtask& t, const SubtaskLog& slog, DemolitionReport& rep) {
+    std::string why;
+    SubtaskLog scratch = slog;  // the returns are not the sub-task's relocation
+    if (returnTo(*subtask_anchor, t, scratch, &why)) return true;
+    rep.status = "lost";
+    rep.message = "tracking lost returning to sub-task " + std::to_string(slog.index) + " after a wide view: " + why;
+    return false;
+  }
   // Drives to (along, standoff) and takes a snapshot there (one move: it only has to see).
   void lookFrom(double along, double standoff, std::string* why) {
     const Eigen::Vector3d inc = increment(baseEstimate(last), wf.basePose(along, standoff));
@@ -1398,13 +1407,7 @@ struct DemolitionLoop::Impl {
             std::string ignored;
             lookFrom(along, *wide, &ignored);
             wide_before = wide_frame = last;
-            std::string why2;
-            SubtaskLog scratch = slog;
-            if (!returnTo(*subtask_anchor, t, scratch, &why2)) {
-              rep.status = "lost";
-              rep.message = "tracking lost returning to sub-task " + std::to_string(slog.index) + " after a wide view: " + why2;
-              return finish(rep);
-            }
+            if (!backToWork(t, slog, rep)) return finish(rep);
             const double cpu2 = threadCpuMs();
             T_model_base_now = baseEstimate(last);
             checker_now.emplace(this->checker(T_model_base_now));
@@ -1524,16 +1527,8 @@ struct DemolitionLoop::Impl {
           s.view = RgbImage();
           s.scene = SceneSnapshot();  // a run keeps its clouds on disk, not in the report
           rep.steps.push_back(std::move(s));
-          if (work_after) {
-            // Back to work for the next contact (wide_frame stays the next push's before, if it sees there).
-            std::string why2;
-            SubtaskLog scratch = slog;
-            if (next < t.contacts.size() && !returnTo(*subtask_anchor, t, scratch, &why2)) {
-              rep.status = "lost";
-              rep.message = "tracking lost returning to sub-task " + std::to_string(slog.index) + " after a wide view: " + why2;
-              return finish(rep);
-            }
-          }
+          // Back to work for the next contact (wide_frame stays the next push's before, if it sees there).
+          if (work_after && next < t.contacts.size() && !backToWork(t, slog, rep)) return finish(rep);
         }
       }
       if (pushed_this_pass == 0) break;

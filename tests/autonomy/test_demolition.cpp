@@ -128,6 +128,11 @@ TEST_CASE("bad situations end with a clear status, never a collision or a hang",
       bad.max_degraded_retakes = retakes;
       CHECK_THROWS_AS(autonomy::DemolitionLoop(robot, bad), ParameterError);
     }
+    for (double margin : {200.0, std::nan("")}) {
+      autonomy::DemolitionParams bad;
+      bad.wide_view_margin_px = margin;
+      CHECK_THROWS_AS(autonomy::DemolitionLoop(robot, bad), ParameterError);
+    }
   }
 }
 
