@@ -106,7 +106,7 @@ Capsule capsuleOf(const Cylinder& c) {
 }
 
 const char* armBodyName(int body) {
-  static const char* names[] = {"link_2", "link_3", "link_4", "tool"};
+  static const char* names[] = {"link_2", "link_3", "link_4", "tool", "bracket"};
   return body >= 0 && body < kArmBodies ? names[body] : "?";
 }
 
@@ -133,8 +133,10 @@ RobotBodies robotBodies(const YoubotModel& model, const ArmFk& fk) {
   // arm_link_4 (box 0.058 x 0.100 x 0.118 at (0, -0.010, 0.029)) extended over arm_link_5 and the tool
   // flange to z = 0.145.
   rb.arm[kLink4] = linkCapsule(fk.links[4], V(0, -0.010, 0.029 - 0.059), V(0, -0.010, 0.145), std::hypot(0.029, 0.050));
-  // The pusher: from the flange (arm_link_5 origin) to the tip.
-  rb.arm[kTool] = Capsule{fk.links[5].translation(), fk.tip(), model.params().tool.radius_m};
+  // The pusher: the bracket from the flange (arm_link_5 origin), then the rod to the tip.
+  const Eigen::Vector3d rod = fk.links[5] * V(model.params().tool.offset_m, 0, 0);
+  rb.arm[kBracket] = Capsule{fk.links[5].translation(), rod, model.params().tool.radius_m};
+  rb.arm[kTool] = Capsule{rod, fk.tip(), model.params().tool.radius_m};
   return rb;
 }
 
@@ -248,7 +250,7 @@ bool CollisionChecker::run(const JointVector& q, double exempt, CollisionReport*
     }
   }
   // Self: the moving links against the base and the Kinect, and non-adjacent link pairs.
-  for (int i : {kLink2, kLink3, kLink4, kTool}) {
+  for (int i : {kLink2, kLink3, kLink4, kTool, kBracket}) {
     if (test(boxDistance<Report>(rb.arm[i], base_, clearances_.self_m), clearances_.self_m, armBodyName(i), "base", -1))
       return false;
     if (test(boxDistance<Report>(rb.arm[i], kinect_, clearances_.self_m), clearances_.self_m, armBodyName(i), "kinect",
@@ -257,12 +259,12 @@ bool CollisionChecker::run(const JointVector& q, double exempt, CollisionReport*
   }
   // Not link_2 vs link_4: the enclosing capsules of links 2 and 4 overlap by 4 cm in the candle pose already
   // (the boxes include the joint-3 housing, which the real links fold past side by side).
-  for (int i : {kLink3, kLink4, kTool}) {
+  for (int i : {kLink3, kLink4, kTool, kBracket}) {
     if (test(boxDistance<Report>(rb.arm[i], rb.turret, clearances_.self_m), clearances_.self_m, armBodyName(i),
              "turret", -1))
       return false;
   }
-  static const int pairs[][2] = {{kLink2, kTool}, {kLink3, kTool}};
+  static const int pairs[][2] = {{kLink2, kTool}, {kLink3, kTool}, {kLink2, kBracket}, {kLink3, kBracket}};
   for (const auto& p : pairs) {
     if (test(distance(rb.arm[p[0]], rb.arm[p[1]]), clearances_.self_m, armBodyName(p[0]), armBodyName(p[1]), -1)) {
       return false;

@@ -41,6 +41,7 @@ void YoubotParams::validate() const {
   const auto fail = [](const std::string& why) { throw ParameterError("robot::YoubotParams: " + why); };
   if (!(tool.length_m >= 0 && tool.length_m < 1.0)) fail("tool.length_m must be in [0, 1) m");
   if (!(tool.radius_m > 0 && tool.radius_m < 0.1)) fail("tool.radius_m must be in (0, 0.1) m");
+  if (!(tool.offset_m >= 0 && tool.offset_m < 0.5)) fail("tool.offset_m must be in [0, 0.5) m");
   for (int i = 0; i < kArmJoints; ++i) {
     if (!(limits.lower[i] <= limits.upper[i])) fail("joint limits: lower > upper for joint " + std::to_string(i + 1));
   }
@@ -138,7 +139,7 @@ ArmFk YoubotModel::forward(const JointVector& q) const {
   T = T * urdfJoint(urdf::kJ5X, urdf::kJ5Z, 0.0, urdf::kJ5Yaw, -Eigen::Vector3d::UnitZ(), q[4]);
   fk.links[5] = T;
   Pose tip = Pose::Identity();
-  tip.translation() = Eigen::Vector3d(0.0, 0.0, params_.tool.length_m);
+  tip.translation() = Eigen::Vector3d(params_.tool.offset_m, 0.0, params_.tool.length_m);
   fk.tool = T * tip;
   return fk;
 }
@@ -173,33 +174,42 @@ IkResult YoubotModel::inverse(const Eigen::Vector3d& tip, const Eigen::Vector3d&
   Eigen::Vector3d a = T_bl_base.linear() * approach.normalized();
   // Radial direction from joint 1's axis (base_link: x = joint1Forward(), y = 0).
   const Eigen::Vector2d d(p.x() - joint1Forward(), p.y());
-  double psi0;
-  if (d.norm() > 1e-9) {
-    psi0 = std::atan2(d.y(), d.x());
+  const double L = params_.tool.length_m, C = params_.tool.offset_m;
+  // The bracket along arm_link_5's x, which joint 5 turns by the roll about the approach: x5 = cos(roll) x4 +
+  // sin(roll) y4, and y4 is the arm plane's normal n (left of the radial). Its in-plane part adds to joint 5's
+  // offset along x4; its normal part w moves the tip off the arm's plane, which then passes beside the tip:
+  // the tip = joint 1's axis + r e(psi) + side n(psi).
+  const double X = urdf::kJ5X + C * std::cos(roll), side = C * std::sin(roll);
+  const double r0 = d.norm(), h = p.z(), a_h = a.z();
+  double theta;
+  if (r0 > 1e-9) {
+    theta = std::atan2(d.y(), d.x());
   } else if (std::hypot(a.x(), a.y()) > 1e-9) {
-    psi0 = std::atan2(a.y(), a.x());
+    theta = std::atan2(a.y(), a.x());
   } else {
-    psi0 = 0.0;
+    theta = 0.0;
   }
-  const double c0 = std::cos(psi0), s0 = std::sin(psi0);
-  const double across = -s0 * a.x() + c0 * a.y();
-  if (std::abs(across) > 1e-6) {
-    res.in_plane = false;
+  if (r0 < std::abs(side)) {  // the tip is nearer joint 1's axis than the bracket reaches across
+    res.out_of_reach = 4;
     return res;
   }
-  const double r0 = d.norm(), h = p.z();
-  const double a_r0 = c0 * a.x() + s0 * a.y(), a_h = a.z();
-  const double L = params_.tool.length_m;
+  const double rp = std::sqrt(r0 * r0 - side * side);
   const double l2 = urdf::kJ3Z, l3 = urdf::kJ4Z;
+  int planes = 0;
   for (int branch = 0; branch < 2; ++branch) {
     const double sgn = branch == 0 ? 1.0 : -1.0;
-    const double psi = branch == 0 ? psi0 : psi0 + kPi;
-    const double r = sgn * r0, a_r = sgn * a_r0;
+    // Backward: the same construction with the radial negative (heading psi + 180 deg for a straight tool).
+    const double r = sgn * rp;
+    const double psi = theta - std::atan2(side, r);
+    const double cp = std::cos(psi), sp = std::sin(psi);
+    if (std::abs(-sp * a.x() + cp * a.y()) > 1e-6) continue;  // the approach crosses this branch's plane
+    ++planes;
+    const double a_r = cp * a.x() + sp * a.y();
     const double alpha4 = std::atan2(a_r, a_h);
     const double s4 = std::sin(alpha4), c4 = std::cos(alpha4);
-    // Tip = P4 + (kJ5Z + L) u(alpha4) + kJ5X x4(alpha4), u = (sin, cos), x4 = (cos, -sin) in (r, h).
-    const double p4r = r - (urdf::kJ5Z + L) * s4 - urdf::kJ5X * c4;
-    const double p4h = h - (urdf::kJ5Z + L) * c4 + urdf::kJ5X * s4;
+    // Tip = P4 + (kJ5Z + L) u(alpha4) + (kJ5X + C) x4(alpha4), u = (sin, cos), x4 = (cos, -sin) in (r, h).
+    const double p4r = r - (urdf::kJ5Z + L) * s4 - X * c4;
+    const double p4h = h - (urdf::kJ5Z + L) * c4 + X * s4;
     const double wr = p4r - kShoulderR, wh = p4h - kShoulderH;
     const double D2 = wr * wr + wh * wh;
     const double cb = (D2 - l2 * l2 - l3 * l3) / (2.0 * l2 * l3);
@@ -237,6 +247,7 @@ IkResult YoubotModel::inverse(const Eigen::Vector3d& tip, const Eigen::Vector3d&
       res.solutions.push_back(s);
     }
   }
+  if (planes == 0) res.in_plane = false;
   return res;
 }
 

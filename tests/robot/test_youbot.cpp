@@ -8,6 +8,7 @@
 #include <random>
 #include <set>
 
+#include "demoseg/core/error.hpp"
 #include "demoseg/robot/collision.hpp"
 #include "demoseg/robot/youbot.hpp"
 #include "demoseg/sim/scenario.hpp"
@@ -30,10 +31,11 @@ TEST_CASE("candle pose: tool straight up above joint 1's axis at the URDF's summ
   const ArmFk fk = m.forward(candlePose());
   // Heights above the floor: base_link 0.084, then 0.046 + 0.096 + 0.019 + 0.155 + 0.135 + 0.130 + tool.
   const double h = 0.084 + 0.046 + 0.096 + 0.019 + 0.155 + 0.135 + 0.130 + m.params().tool.length_m;
-  // Forward: arm_link_0 0.143 + joint 1 0.024 + shoulder 0.033 + joint 5's -0.002 (x of arm_link_4 = forward).
+  // Forward: arm_link_0 0.143 + joint 1 0.024 + shoulder 0.033 + joint 5's -0.002 (x of arm_link_4 = forward),
+  // and the pusher's bracket along arm_link_5's x, also forward at roll 0.
   CHECK(fk.tip().x() == Approx(0.0).margin(1e-12));
   CHECK(fk.tip().y() == Approx(-h).margin(1e-12));
-  CHECK(fk.tip().z() == Approx(0.143 + 0.024 + 0.033 - 0.002).margin(1e-12));
+  CHECK(fk.tip().z() == Approx(0.143 + 0.024 + 0.033 - 0.002 + m.params().tool.offset_m).margin(1e-12));
   CHECK((fk.approach() - Eigen::Vector3d(0, -1, 0)).norm() < 1e-12);
   // Joint 2 (arm_link_2's origin) 0.245 m above the floor, 0.2 m ahead of the base centre.
   CHECK((fk.links[2].translation() - Eigen::Vector3d(0, -0.245, 0.2)).norm() < 1e-12);
@@ -96,6 +98,53 @@ TEST_CASE("FK(IK(x)) = x within 0.1 mm over the reachable workspace, every solut
   // The sampled configuration itself is one of the (at most 4) solutions, except at the straight-elbow
   // singularity where two branches coincide (measure zero).
   CHECK(missed_own == 0);
+}
+
+TEST_CASE("an offset pusher: FK(IK(x)) = x at any roll, its rod offset_m below the wrist in a horizontal push", "[robot]") {
+  YoubotParams p, s0;
+  p.tool.offset_m = 0.09;
+  s0.tool.offset_m = 0.0;
+  const YoubotModel m(p), straight(s0);
+  const JointLimits l = m.params().limits;
+  std::mt19937_64 g(11);
+  double max_pos = 0, max_dir = 0;
+  int n = 0;
+  for (int it = 0; it < 5000; ++it) {
+    JointVector q = randomJoints(g, l);
+    if (it % 2 == 0) q[4] = urdf::kJ5Yaw;  // roll 0 (the loop's): the bracket in the arm's plane
+    const ArmFk fk = m.forward(q);
+    // The tip is the straight tool's tip moved offset_m along arm_link_5's x, i.e. across the approach.
+    const Eigen::Vector3d along_x = fk.links[5].linear().col(0);
+    CHECK((fk.tip() - straight.forward(q).tip() - 0.09 * along_x).norm() < 1e-12);
+    const IkResult r = m.inverse(fk.tip(), fk.approach(), planarAngles(q)[4]);
+    REQUIRE(r.in_plane);
+    REQUIRE(!r.solutions.empty());
+    ++n;
+    for (const auto& s : r.solutions) {
+      REQUIRE(l.contains(s.q));
+      const ArmFk f2 = m.forward(s.q);
+      max_pos = std::max(max_pos, (f2.tip() - fk.tip()).norm());
+      max_dir = std::max(max_dir, (f2.approach() - fk.approach()).norm());
+    }
+  }
+  CHECK(n == 5000);
+  CHECK(max_pos < 1e-4);
+  CHECK(max_dir < 1e-6);
+  // A horizontal push straight ahead: the bracket hangs down, so the wrist (arm_link_5's origin) is
+  // offset_m above the tip.
+  const Eigen::Vector3d tip(0.0, -0.20, 0.60), ahead(0, 0, 1);  // base frame: y is down
+  const IkResult r = m.inverse(tip, ahead, 0.0);
+  REQUIRE(!r.solutions.empty());
+  for (const auto& s : r.solutions) {
+    const ArmFk f = m.forward(s.q);
+    CHECK(f.links[5].translation().y() == Approx(tip.y() - 0.09).margin(1e-9));
+  }
+  // Any other roll turns the bracket out of the arm's plane, which then passes beside the tip: the approach
+  // straight ahead through the tip is across it.
+  CHECK_FALSE(m.inverse(tip, ahead, 0.3).in_plane);
+  CHECK(m.inverse(tip, ahead, 0.3).solutions.empty());
+  p.tool.offset_m = -0.01;
+  CHECK_THROWS_AS(p.validate(), ParameterError);
 }
 
 TEST_CASE("IK refuses approaches across the arm's plane, projectApproach puts them in it", "[robot]") {

@@ -38,7 +38,8 @@ double distance(const Capsule& c, const Plane& plane);
 Capsule capsuleOf(const Cylinder& c);
 
 /// The robot's collision bodies for one joint vector, base frame.
-enum ArmBody { kLink2 = 0, kLink3, kLink4, kTool, kArmBodies };
+/// kTool is the pusher's rod, kBracket the offset tool's bracket (a sphere at the flange for a straight tool).
+enum ArmBody { kLink2 = 0, kLink3, kLink4, kTool, kBracket, kArmBodies };
 const char* armBodyName(int body);
 
 struct RobotBodies {

@@ -51,11 +51,17 @@ struct JointLimits {
 /// The URDF's hard limits (lower/upper of each <limit>).
 JointLimits urdfJointLimits();
 
-/// The pusher tool on arm_link_5 (in place of the gripper): a rod along arm_link_5's +z from its origin to the
-/// tip at (0, 0, length_m); the tip is the contact point. Its approach direction is arm_link_5's +z.
+/// The pusher tool on arm_link_5 (in place of the gripper): a bracket from the flange (arm_link_5's origin)
+/// along arm_link_5's +x to (offset_m, 0, 0), then a rod along +z to the tip at (offset_m, 0, length_m); the
+/// tip is the contact point and the approach direction is arm_link_5's +z. At roll 0 the bracket lies in the
+/// arm's plane and hangs down in a horizontal push, so the rod pushes offset_m below the wrist. Why offset:
+/// the joint-2 limit keeps the wrist above about 0.10 m close in, so a straight rod pushes the bottom two
+/// courses only tilted down, and a tilted rod meets the course above or a tube along the course above
+/// (docs/robot.md). 0: a straight rod from the flange.
 struct ToolParams {
   double length_m = 0.15;
   double radius_m = 0.012;
+  double offset_m = 0.15;
 };
 
 /// Kinect mount in the base frame, with sim::kinectMount()'s construction: `height_m` above the floor,
@@ -124,9 +130,11 @@ class YoubotModel {
   /// Joint 1's axis in the base frame: the vertical line x = 0, z = kJoint1Forward (the arm's plane contains it).
   static double joint1Forward();  ///< 0.167 m (arm_link_0 x + arm_joint_1 x)
   /// Closed-form IK for the tool tip at `tip` with the tool axis along `approach` (unit, base frame, pointing
-  /// from the flange to the tip, i.e. into the wall for a push). The approach must lie in the vertical plane
-  /// through joint 1's axis and the tip (the arm's plane); use projectApproach() first. Joint 5 is set from
-  /// `roll` (the pusher is symmetric). Up to 4 solutions (forward/backward x elbow up/down) within the limits.
+  /// from the flange to the tip, i.e. into the wall for a push). The approach must lie in the arm's plane:
+  /// the vertical plane through joint 1's axis that passes tool.offset_m x sin(roll) beside the tip (the
+  /// bracket turns out of the plane with the roll), which at roll 0 is the plane through the tip that
+  /// projectApproach() projects on. Joint 5 is set from `roll`. Up to 4 solutions (forward/backward x elbow
+  /// up/down) within the limits.
   IkResult inverse(const Eigen::Vector3d& tip, const Eigen::Vector3d& approach, double roll = 0.0) const;
 
   /// The direction closest to `desired` that lies in the arm's plane through `tip` (unit; zero if `desired`

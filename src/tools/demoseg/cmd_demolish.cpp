@@ -143,6 +143,7 @@ void addDemolish(CLI::App& app, Runner& run) {
     std::vector<double> brick;
     int tubes = -1, walled_in = -1, max_pushes = 0;
     double wide_view_margin = autonomy::DemolitionParams{}.wide_view_margin_px;
+    double tool_offset = robot::ToolParams{}.offset_m;
     bool designation = false, tubes_only = false, no_step_views = false, quiet = false, ros = false;
   };
   auto o = std::make_shared<Options>();
@@ -166,6 +167,10 @@ void addDemolish(CLI::App& app, Runner& run) {
                   "measure a push from farther back when what it may take is not this many pixels inside the working view "
                   "(negative, the default: never; 4 is a good value, see docs/autonomy.md)")
       ->capture_default_str();
+  cmd->add_option("--tool-offset", o->tool_offset,
+                  "the pusher's bracket, m: the rod pushes this far below the wrist (0: a straight rod; docs/robot.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.3));
   cmd->add_option("--max-pushes", o->max_pushes,
                   "stop after this many pushes (status max_pushes, exit 4; default 0: three per brick of the surveyed wall)")
       ->check(CLI::NonNegativeNumber);
@@ -196,8 +201,9 @@ void addDemolish(CLI::App& app, Runner& run) {
       }
       std::optional<Eigen::Vector3d> brick_opt;
       if (!o->brick.empty()) brick_opt = Eigen::Vector3d(o->brick[0], o->brick[1], o->brick[2]);
-      const autonomy::SimRobotParams sp = autonomy::simWall(o->seed, o->wall_width, o->wall_height, o->tubes,
-                                                            walled_in, brick_opt ? &*brick_opt : nullptr);
+      autonomy::SimRobotParams sp = autonomy::simWall(o->seed, o->wall_width, o->wall_height, o->tubes, walled_in,
+                                                      brick_opt ? &*brick_opt : nullptr);
+      sp.youbot.tool.offset_m = o->tool_offset;
       const Eigen::Vector3d brick(sp.wall.brick_width_m, sp.wall.brick_height_m, sp.wall.brick_depth_m);
       autonomy::SimRobot robot(sp);
       autonomy::DemolitionParams dp;
