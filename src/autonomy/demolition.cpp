@@ -218,6 +218,9 @@ void DemolitionParams::validate() const {
   if (planner_seed == 0 || planner_iterations == 0) fail("planner_seed and planner_iterations must be > 0");
   if (max_pushes < 0) fail("max_pushes must be >= 0");
   if (max_dead_reckoned < 0 || max_resurveys < 0) fail("max_dead_reckoned and max_resurveys must be >= 0");
+  if (!(odometry_tolerance_m >= 0 && odometry_tolerance_fraction >= 0 && std::isfinite(odometry_tolerance_m) &&
+        std::isfinite(odometry_tolerance_fraction)))
+    fail("odometry_tolerance_m and odometry_tolerance_fraction must be finite and >= 0");
   if (max_degraded_retakes < 0 || max_degraded_retakes > 100) fail("max_degraded_retakes must be in [0, 100]");
   if (!(wide_view_margin_px < 200)) fail("wide_view_margin_px must be < 200 (negative: off)");
 }
@@ -253,8 +256,16 @@ struct DemolitionLoop::Impl {
     Pose T_model_cam = Pose::Identity();
     int stamp = 0;
     bool dead_reckoned = false;
+    // Registration was lost and the odometry since the frame before disagrees with the moves commanded:
+    // not a pose to dead-reckon on (see perceive).
+    bool odometry_fault = false;
     std::size_t readings = 0;  // depth pixels with a reading
   };
+  Pose commanded = Pose::Identity();  // the base moves commanded since the last snapshot, composed
+  // How far the pose may be off along the floor when it is dead-reckoned: the odometry's error bound summed
+  // over the moves since the last registered frame (0 when registered). The obstacle clearances of the
+  // contact checks and the planner grow by it, since that error moves the fitted tubes relative to the arm.
+  double pose_margin_m = 0;
   // Readings of the last snapshot that was used: the yardstick for a dropped frame (see needsRetake).
   std::size_t good_readings = 0;
   int dead_reckoned_in_a_row = 0;
@@ -410,6 +421,7 @@ struct DemolitionLoop::Impl {
   void perceive(Frame& f, bool moved, std::string* why, bool observe = true) {
     const Frame prev = f;
     f.snap = robot.snapshot();
+    f.odometry_fault = false;
     f.readings = readingsOf(f.snap.depth);
     f.result = prop.process(f.snap.depth, f.snap.camera, f.snap.odometry_camera, f.snap.time_s);
     f.dead_reckoned = false;
@@ -418,15 +430,32 @@ struct DemolitionLoop::Impl {
       f.dead_reckoned = prev.dead_reckoned;
     } else if (f.result.status != FrameStatus::Lost) {
       f.T_model_cam = T_model_ref * f.result.pose;
+      pose_margin_m = 0;
     } else {
       *why = f.result.message;
       f.T_model_cam = prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera);
       f.dead_reckoned = true;
+      // Dead reckoning trusts the odometry's increment; wheel odometry that jumped (a slipping wheel, an
+      // encoder fault, a bump) is told by its disagreement with what was commanded, beyond the odometry's
+      // own error (scale and slip grow with the path; a turn counts as its wheels' 0.3 m per rad arc).
+      const Pose odo = (prev.snap.odometry_camera * T_cam_base).inverse() * (f.snap.odometry_camera * T_cam_base);
+      const Pose err = commanded.inverse() * odo;
+      const double path = commanded.translation().norm() + 0.3 * Eigen::AngleAxisd(commanded.linear()).angle();
+      const double tol = p.odometry_tolerance_m + p.odometry_tolerance_fraction * path;
+      const double off = std::max(err.translation().norm(), 0.3 * Eigen::AngleAxisd(err.linear()).angle());
+      pose_margin_m += tol;
+      if (off > tol) {
+        f.odometry_fault = true;
+        *why += "; the odometry disagrees with the commanded move by " + std::to_string(int(std::lround(1e3 * off))) +
+                " mm (more than " + std::to_string(int(std::lround(1e3 * tol))) + " mm): no pose to dead-reckon on";
+      }
     }
+    commanded = Pose::Identity();
     f.stamp = stamps++;
-    // A degraded frame's pose or view is suspect (a slide it re-localised, an occluder, blur): the wall map,
-    // which every contact check reads, keeps what it had; the retake observes instead.
-    if (observe && f.result.status != FrameStatus::Degraded)
+    // A degraded frame's pose or view is suspect (a slide it re-localised, an occluder, blur), as is a pose
+    // dead-reckoned on faulty odometry: the wall map, which every contact check reads, keeps what it had; the
+    // retake (or the re-survey) observes instead.
+    if (observe && f.result.status != FrameStatus::Degraded && !f.odometry_fault)
       map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
   }
   static std::size_t readingsOf(const DepthImage& d) {
@@ -591,7 +620,7 @@ struct DemolitionLoop::Impl {
   }
   robot::CollisionChecker checker(const Pose& T_model_base) const {
     robot::Clearances c;
-    c.obstacle_m = p.obstacle_clearance_m;
+    c.obstacle_m = p.obstacle_clearance_m + pose_margin_m;
     return robot::CollisionChecker(robot.model(), environment(T_model_base), c);
   }
 
@@ -807,7 +836,7 @@ struct DemolitionLoop::Impl {
   // of a designated primitive only (kDesignated): the run's reasons tell a supervisor's constraint apart.
   enum Near { kClear, kObstacleNear, kDesignatedNear };
   Near nearObstacle(const Eigen::Vector3d& c) const {
-    const double r = robot.model().params().tool.radius_m + p.obstacle_clearance_m;
+    const double r = robot.model().params().tool.radius_m + p.obstacle_clearance_m + pose_margin_m;
     const auto near = [&](const robot::Capsule& k) { return distanceToSegment(c, k.a, k.b) - k.radius < r; };
     if (std::any_of(tubes.begin(), tubes.end(), [&](const Cylinder& t) { return near(robot::capsuleOf(t)); }) ||
         std::any_of(unexplained.begin(), unexplained.end(), near)) {
@@ -1208,7 +1237,7 @@ struct DemolitionLoop::Impl {
     f.T_model_cam = T_model_cam;
     f.dead_reckoned = dead_reckoned;
     f.stamp = stamps++;
-    if (observe && f.result.status != FrameStatus::Degraded)
+    if (observe && f.result.status != FrameStatus::Degraded && !f.odometry_fault)
       map.observe(wf, f.snap.depth, f.snap.camera, f.T_model_cam, p.wall_band_m, f.stamp);
   }
   // Back to the working pose from a wide view, registered to `anchor`, the view this working pose had when
@@ -1222,7 +1251,7 @@ struct DemolitionLoop::Impl {
     for (int it = 0; it < p.max_relocate_iterations; ++it) {
       const Eigen::Vector3d inc = increment(baseEstimate(last), target);
       if (it > 0 && std::hypot(inc.x(), inc.y()) < p.relocate_tol_m && std::abs(inc.z()) < p.relocate_tol_deg * kDeg) break;
-      robot.moveBase(inc.x(), inc.y(), inc.z());
+      move(inc);
       perceive(last, true, why);
       log.retakes += retakeIfNeeded(last, true, why);
       if (const std::optional<Pose> T = pairPose(anchor, last)) {
@@ -1245,24 +1274,33 @@ struct DemolitionLoop::Impl {
     rep.message = "tracking lost returning to sub-task " + std::to_string(slog.index) + " after a wide view: " + why;
     return false;
   }
+  // Every base move after the approach: the odometry check in perceive compares against what was commanded.
+  void move(const Eigen::Vector3d& inc) {
+    robot.moveBase(inc.x(), inc.y(), inc.z());
+    Pose m = Pose::Identity();
+    m.translation() = Eigen::Vector3d(inc.x(), 0.0, inc.y());
+    m.linear() = Eigen::AngleAxisd(inc.z(), Eigen::Vector3d::UnitY()).toRotationMatrix();
+    commanded = commanded * m;
+  }
   // Drives to (along, standoff) and takes a snapshot there (one move: it only has to see).
   void lookFrom(double along, double standoff, std::string* why) {
     const Eigen::Vector3d inc = increment(baseEstimate(last), wf.basePose(along, standoff));
-    robot.moveBase(inc.x(), inc.y(), inc.z());
+    move(inc);
     perceive(last, true, why, false);
     retakeIfNeeded(last, true, why, false);
   }
 
   // ---- the loop ----------------------------------------------------------------------------------------
-  bool resurvey(std::string* why) {
+  // `retakes` counts the degraded views it looked at again (the sub-task's log that needed it).
+  bool resurvey(std::string* why, int* retakes) {
     if (resurveys >= p.max_resurveys) return false;
     ++resurveys;
     for (int it = 0; it < 2; ++it) {
       const Eigen::Vector3d inc = increment(baseEstimate(last), T_cam_base);
-      robot.moveBase(inc.x(), inc.y(), inc.z());
+      move(inc);
       perceive(last, true, why);
       // The re-survey's last frame becomes the reference for every later one: never a degraded one.
-      retakeIfNeeded(last, true, why);
+      *retakes += retakeIfNeeded(last, true, why);
     }
     if (last.result.status == FrameStatus::Degraded) {
       *why = "re-survey " + std::to_string(resurveys) + " stayed degraded: " + last.result.message;
@@ -1292,10 +1330,11 @@ struct DemolitionLoop::Impl {
       log.reached_error_m = std::hypot(inc.x(), inc.y());
       log.reached_error_deg = std::abs(inc.z()) / kDeg;
       if (it > 0 && log.reached_error_m < p.relocate_tol_m && log.reached_error_deg < p.relocate_tol_deg) break;
-      robot.moveBase(inc.x(), inc.y(), inc.z());
+      move(inc);
       perceive(last, true, why);
       // Each step's pose steers the next move, so a degraded one is looked at again before it is used.
       log.retakes += retakeIfNeeded(last, true, why);
+      if (last.odometry_fault) break;  // no pose to steer by: re-survey (below)
     }
     // Still degraded after the retakes: its pose is the best estimate, but not one to push from; it counts
     // like a relocation without registration.
@@ -1307,10 +1346,11 @@ struct DemolitionLoop::Impl {
     // are not.
     dead_reckoned_in_a_row = last.dead_reckoned ? dead_reckoned_in_a_row + 1 : 0;
     log.dead_reckoned = last.dead_reckoned;
-    if (dead_reckoned_in_a_row > p.max_dead_reckoned) {
+    log.odometry_faults += last.odometry_fault ? 1 : 0;
+    if (dead_reckoned_in_a_row > p.max_dead_reckoned || last.odometry_fault) {
       // Re-survey: back to the survey pose, whose view still holds the floor, the tubes and every brick left
       // standing; if that registers, it becomes the new reference, and the relocation is tried again.
-      if (!resurvey(why)) return false;
+      if (!resurvey(why, &log.retakes)) return false;
       dead_reckoned_in_a_row = 0;
       return relocate(t, log, why);
     }
@@ -1557,7 +1597,7 @@ struct DemolitionLoop::Impl {
     std::string why;
     for (int it = 0; it < 2; ++it) {
       const Eigen::Vector3d inc = increment(baseEstimate(last), target);
-      robot.moveBase(inc.x(), inc.y(), inc.z());
+      move(inc);
       perceive(last, true, &why);
     }
     rep.final_view = view(last, {}, nullptr, bannerText(int(rep.steps.size()), rep.progress));

@@ -208,6 +208,7 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"reached_error_deg", t.reached_error_deg},
                         {"dead_reckoned", t.dead_reckoned},
                         {"retakes", t.retakes},
+                        {"odometry_faults", t.odometry_faults},
                         {"true_error_m", t.true_error_m ? nlohmann::json(*t.true_error_m) : nlohmann::json()},
                         {"true_error_deg", t.true_error_deg ? nlohmann::json(*t.true_error_deg) : nlohmann::json()}});
   }

@@ -29,23 +29,6 @@ Run runLoop(autonomy::RobotInterface& robot, const autonomy::SimRobot& truth, au
 }
 Run runLoop(autonomy::SimRobot& robot, autonomy::DemolitionParams dp = {}) { return runLoop(robot, robot, dp); }
 
-// A removable brick the loop may leave standing: one the straight pusher cannot reach without touching
-// what stands above it (a brick still in place, or a tube within the tool's clearance band above its top).
-bool trappedBelow(const sim::MockupScenario& m, const sim::Brick& b) {
-  for (const sim::Brick* a : m.presentBricks()) {
-    if (a->course == b.course + 1 && std::min(a->max.x(), b.max.x()) - std::max(a->min.x(), b.min.x()) > 1e-3) return true;
-  }
-  for (const sim::Tube& t : m.tubes()) {
-    const Eigen::Vector3d h = 0.5 * t.cylinder.length * t.cylinder.direction.normalized();
-    const Eigen::Vector3d p0 = t.cylinder.point - h, p1 = t.cylinder.point + h;
-    const double x0 = std::min(p0.x(), p1.x()) - t.cylinder.radius, x1 = std::max(p0.x(), p1.x()) + t.cylinder.radius;
-    const double y_bottom = std::max(p0.y(), p1.y()) + t.cylinder.radius;  // y is down
-    if (std::min(x1, b.max.x()) - std::max(x0, b.min.x()) > 1e-3 && b.min.y() - y_bottom < 0.05 && b.max.y() > y_bottom - 1e-3) {
-      return true;
-    }
-  }
-  return false;
-}
 }  // namespace
 
 TEST_CASE("closed loop on the mock-up, seeds 1 and 2: no collision, aligned, progress and push areas against truth",
@@ -64,31 +47,16 @@ TEST_CASE("closed loop on the mock-up, seeds 1 and 2: no collision, aligned, pro
     // cannot trust; docs/autonomy.md, "Tracking late in the task").
     REQUIRE((r.report.status == "done" || r.report.status == "lost"));
     if (r.report.status == "lost") CHECK(r.report.message.find("registration") != std::string::npos);
-    // Targets of the issue that are met.
+    // The issue's targets (item 7), with its own tolerances.
     CHECK(s.collisions == 0);
     CHECK(s.approach_true_error_m <= 0.01);   // within 1 cm and 1 deg of the planned standoff (ground truth)
     CHECK(s.approach_true_error_deg <= 1.0);
     CHECK(s.relocate_true_error_max_m <= 0.01);
     CHECK(s.relocate_true_error_max_deg <= 1.0);
     CHECK(s.empty_push_area_max_m2 < 0.2 * 0.07 * 0.045);  // a push that removed nothing measures < 1/5 brick
-    // Targets not met yet (issue 7: progress within 3 pp, every push within 10 %, 95 % of the removable
-    // bricks): these bounds catch regressions from the figures measured when the loop landed (progress
-    // 2.0 / 3.3 pp, push area median 1.6 / 3.7 % and max 12.9 / 13.6 %, 45 / 45 of 57 bricks on seeds 1 / 2).
-    CHECK(s.progress_error_max_pp <= 4.0);
-    CHECK(s.push_area_error_median_pct <= 5.0);
-    CHECK(s.push_area_error_max_pct <= 16.0);
-    CHECK(s.demolished_bricks >= 0.7 * s.removable_bricks);
-    // When the loop runs to its end, every removable brick left standing is trapped below something that
-    // stays (see trappedBelow).
-    if (r.report.status == "done") {
-      int left = 0, trapped = 0;
-      for (const sim::Brick& b : robot.world().bricks()) {
-        if (b.fixed_by_tube || !robot.world().present(b.id)) continue;
-        ++left;
-        if (trappedBelow(robot.world(), b)) ++trapped;
-      }
-      CHECK(trapped == left);
-    }
+    CHECK(s.progress_error_max_pp <= 3.0);
+    CHECK(s.push_area_error_max_pct <= 10.0);
+    CHECK(s.demolished_bricks >= 0.95 * s.removable_bricks);
     WARN("seed " << seed << ": " << s.demolished_bricks << "/" << s.removable_bricks << " removable bricks demolished, "
                  << s.steps << " pushes, progress error max " << s.progress_error_max_pp << " pp, push area error max "
                  << s.push_area_error_max_pct << " %");
@@ -199,8 +167,9 @@ TEST_CASE("degraded snapshots are retaken before a push: an odometry jump along 
   autonomy::SimRobotParams sp;
   sp.seed = 1;
   autonomy::SimRobot sim(sp);
-  // After the approach (about 5 moves) and the first relocation: an 8 cm jump along the wall, then a person.
-  FaultyRobot robot(sim, 8, Eigen::Vector3d(0.08, 0, 0), 12);
+  // After the approach (about 5 moves): a person in the snapshot after the 6th move, and from the 8th on
+  // the odometry off by 8 cm along the wall.
+  FaultyRobot robot(sim, 8, Eigen::Vector3d(0.08, 0, 0), 6);
   autonomy::DemolitionParams dp;
   dp.seed = 1;
   const Run r = runLoop(robot, sim, dp);
@@ -213,8 +182,18 @@ TEST_CASE("degraded snapshots are retaken before a push: an odometry jump along 
   for (const auto& t : rep.subtasks) retakes += t.retakes;
   for (const auto& st : rep.steps) retakes += st.retakes;
   CHECK(retakes >= 1);
+  // The jump comes on a relocation whose registration is lost (sub-task 0 took most of the bricks the
+  // next pose sees): dead-reckoning would carry the 8 cm into the pose. The odometry's disagreement with
+  // the commanded move sends the robot to re-survey instead, where the propagator re-localises the slide
+  // (a degraded view, retaken).
+  int odometry_faults = 0;
+  for (const auto& t : rep.subtasks) odometry_faults += t.odometry_faults;
+  CHECK(odometry_faults >= 1);
   // What the retakes protect: every relocation ends where it was planned (ground truth), no collision, and
   // no push is verified on a degraded snapshot.
+  for (const auto& st : rep.steps) {
+    if (st.collision) WARN("step " << st.step << " collided: " << st.collision_what);
+  }
   CHECK(s.collisions == 0);
   CHECK(s.relocate_true_error_max_m <= 0.01);
   CHECK(s.relocate_true_error_max_deg <= 1.0);

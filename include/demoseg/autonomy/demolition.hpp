@@ -156,6 +156,11 @@ struct DemolitionParams {
   /// to the survey is lost (late in the task most of the wall a working pose sees is gone); one more stops the
   /// loop with status "lost".
   int max_dead_reckoned = 2;
+  /// A relocation is dead-reckoned only on odometry that agrees with the commanded move within this much
+  /// plus this fraction of the path (a turn counting 0.3 m per rad): the youBot's wheel odometry drifts by
+  /// 1-3 % of the path; more is a fault (a jump, a slipping wheel), and the loop re-surveys instead.
+  double odometry_tolerance_m = 0.01;
+  double odometry_tolerance_fraction = 0.05;
   /// Then the robot drives back to the survey pose and, if registration holds there, makes that view the new
   /// reference (at most this many times); otherwise the loop stops with "lost".
   int max_resurveys = 3;
@@ -240,6 +245,9 @@ struct SubtaskLog {
   double reached_error_m = 0, reached_error_deg = 0;      ///< measured by registration after relocating
   bool dead_reckoned = false;                             ///< registration was lost: the pose is odometry's
   int retakes = 0;                                        ///< degraded snapshots taken again (all attempts)
+  /// Relocation snapshots that did not register and whose odometry disagreed with the commanded move
+  /// (DemolitionParams::odometry_tolerance_m): each sent the robot to re-survey instead of dead-reckoning.
+  int odometry_faults = 0;
   std::optional<double> true_error_m, true_error_deg;     ///< ground truth
 };
 
