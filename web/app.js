@@ -219,7 +219,7 @@ async function show(key) {
       fact('collisions', String(s.collisions));
       if (s.demolished_bricks != null) fact('bricks (simulator)', s.demolished_bricks + ' / ' + s.removable_bricks);
     }
-    fact('points', String(geometry.getAttribute('position').count) + (meta.labelled ? '' : ' (frame lost: unlabelled)'));
+    fact('points', String(geometry.getAttribute('position').count) + (!meta.labelled ? ' (frame lost: unlabelled)' : meta.labels_from_plane ? ' (pose from odometry: labelled by the wall plane)' : ''));
     fact('fitted tubes', String(meta.tubes.length) + ((meta.unexplained || []).length ? ', ' + meta.unexplained.length + ' unexplained voxels' : ''));
     fact('designated', meta.designated.tubes.length + ' tube segment(s), ' + meta.designated.no_go.length + ' no-go region(s)');
     const png = isFinal ? index.final_png : entry.png;

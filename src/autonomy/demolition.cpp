@@ -1023,12 +1023,34 @@ struct DemolitionLoop::Impl {
     SceneSnapshot s;
     const CameraIntrinsics& c = f.snap.camera;
     s.labelled = !f.result.labels.empty() && f.result.status != FrameStatus::Lost;
+    // A frame the propagator lost has no labels of its own, but the loop works on its pose (odometry since
+    // the last registered frame) and so can the page: the survey's wall plane labels it, with a band wide
+    // enough for that pose's error (the odometry bound pose_margin_m, at least 2 cm).
+    const bool by_plane = !s.labelled && f.dead_reckoned && !f.odometry_fault;
+    const double band = std::max(2 * p.wall_band_m, pose_margin_m);
+    // In front of the face and at a fitted tube (within its radius plus the band), or clearly in front of the
+    // face: an obstacle; on the face: wall.
+    const auto planeLabel = [&](const Eigen::Vector3d& q) {
+      const double a = wf.along(q), h = wf.height(q), d = wf.front(q);
+      const bool on = a > wall_left_m - band && a < wall_right_m + band && h > 0.015 && h < wall_top_m + band;
+      if (!on) return std::uint8_t(kOther);
+      if (d > 0.01 && d < 0.3) {
+        for (const Cylinder& t : tubes) {
+          const Eigen::Vector3d x = 0.5 * t.length * t.direction.normalized();
+          if (distanceToSegment(q, t.point - x, t.point + x) < t.radius + band) return std::uint8_t(kObstacle);
+        }
+      }
+      if (std::abs(d) <= band) return std::uint8_t(kWall);
+      return std::uint8_t(d > band && d < 0.3 ? kObstacle : kOther);
+    };
+    s.labels_from_plane = by_plane;
+    s.labelled = s.labelled || by_plane;
     constexpr int kStride = 4;
     for (int v = 0; v < f.snap.depth.height; v += kStride) {
       for (int u = 0; u < f.snap.depth.width; u += kStride) {
         if (f.snap.depth.at(u, v) == 0) continue;
         const Eigen::Vector3d q = f.T_model_cam * pixelPoint(f.snap.depth, c, u, v);
-        std::uint8_t l = s.labelled ? f.result.labels.at(u, v) : std::uint8_t(kOther);
+        std::uint8_t l = by_plane ? planeLabel(q) : s.labelled ? f.result.labels.at(u, v) : std::uint8_t(kOther);
         if (l == kNoReading) l = kOther;
         if (l != kObstacle && seenThroughDemolished(f, q)) l = SceneSnapshot::kDemolished;
         s.points.push_back(q.cast<float>());

@@ -90,6 +90,7 @@ void writeScene(const std::string& dir, const std::string& stem, const SceneSnap
   j["cloud"] = stem + ".pcd";
   j["points"] = n;
   j["labelled"] = sc.labelled;
+  j["labels_from_plane"] = sc.labels_from_plane;
   j["labels"] = {{"1", "wall"}, {"2", "obstacle"}, {"3", "other"}, {"4", "demolished"}};
   j["frame"] = "model (the survey's camera: x right, y down, z forward), metres";
   j["progress"] = progress;

@@ -296,11 +296,13 @@ TEST_CASE("headless chromium: the finished run's labelled cloud, its progress, a
       }
     }
     INFO("wall px " << wall << ", obstacle px " << obstacle << ", demolished px " << demolished << " of " << area);
-    // Each label's colour where its points are: thousands of pixels each (about 14k, 3.5k and 3k at 1280x800
-    // on seed 1). A blank or black canvas, an unlabelled (one-colour) cloud or a cloud out of view gives none,
-    // so the floors are set at a quarter of that, for other point sizes and antialiasing.
-    CHECK(wall > area / 200);
-    CHECK(obstacle > area / 800);
+    // Each label's colour where its points are. A blank or black canvas, an unlabelled (one-colour) cloud or
+    // a cloud out of view gives none of a label's exact colour, so each must cover a patch of the view. Seed 1
+    // ends with every free brick down and its last pose dead-reckoned (labelled by the wall plane): about
+    // 10.6k wall, 7.4k demolished and 0.5k obstacle pixels at 1280x800 (the fitted tubes, drawn over their
+    // points, hide most obstacle points); the floors are a quarter or less of that.
+    CHECK(wall > area / 300);
+    CHECK(obstacle > area / 6000);
     CHECK(demolished > area / 800);
   }
   SECTION("a step picked by the slider's parameter") {

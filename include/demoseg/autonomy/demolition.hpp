@@ -191,7 +191,10 @@ struct SceneSnapshot {
   static constexpr std::uint8_t kDemolished = 4;
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint8_t> labels;  ///< per point: kWall, kObstacle, kOther, or kDemolished
-  bool labelled = false;             ///< false: the propagator lost this frame, every label is kOther
+  bool labelled = false;             ///< false: the frame was lost, every label is kOther
+  /// The propagator lost the frame and the loop went on with its pose from odometry: the labels are the
+  /// survey's wall plane's under that pose (a band for its error), not the propagator's.
+  bool labels_from_plane = false;
   /// The wall's face: a rectangle (left foot, right foot, right top, left top) and its normal (toward the robot).
   std::array<Eigen::Vector3d, 4> wall{};
   Eigen::Vector3d wall_normal = Eigen::Vector3d::UnitZ();
