@@ -34,6 +34,10 @@ demoseg_exit_code_test(2 "a value outside its choices (CLI11 105)" "segment;${PR
                        "--variant: magic not in")
 demoseg_exit_code_test(2 "an option value out of its domain (ParameterError)" "simulate;--frames;0;--out;${_bad}/sim"
                        "simulate: error: frames must be > 0, got 0")
+demoseg_exit_code_test(2 "a pusher offset out of its range (CLI11 check)" "demolish;--tool-offset;-0.1;--out;${_bad}/dm"
+                       "--tool-offset: Value -0.1 not in range")
+demoseg_exit_code_test(2 "a pusher offset that is not a number (ParameterError)"
+                       "demolish;--tool-offset;nan;--out;${_bad}/dm" "tool.offset_m must be in [0, 0.5) m")
 demoseg_exit_code_test(3 "a missing input" "info;/nonexistent/dataset" "/nonexistent/dataset: no such file")
 demoseg_exit_code_test(3 "a malformed camera.json" "info;${_bad}/bad-camera"
                        "bad-camera/camera.json: malformed JSON")

@@ -438,11 +438,14 @@ struct DemolitionLoop::Impl {
       // Dead reckoning trusts the odometry's increment; wheel odometry that jumped (a slipping wheel, an
       // encoder fault, a bump) is told by its disagreement with what was commanded, beyond the odometry's
       // own error (scale and slip grow with the path; a turn counts as its wheels' 0.3 m per rad arc).
+      constexpr double kTurnArm_m = 0.3;  // the youBot's wheels' arc per radian of turn (half its diagonal)
+      const auto length = [&](const Pose& m) {
+        return std::max(m.translation().norm(), kTurnArm_m * Eigen::AngleAxisd(m.linear()).angle());
+      };
       const Pose odo = (prev.snap.odometry_camera * T_cam_base).inverse() * (f.snap.odometry_camera * T_cam_base);
-      const Pose err = commanded.inverse() * odo;
-      const double path = commanded.translation().norm() + 0.3 * Eigen::AngleAxisd(commanded.linear()).angle();
+      const double path = commanded.translation().norm() + kTurnArm_m * Eigen::AngleAxisd(commanded.linear()).angle();
       const double tol = p.odometry_tolerance_m + p.odometry_tolerance_fraction * path;
-      const double off = std::max(err.translation().norm(), 0.3 * Eigen::AngleAxisd(err.linear()).angle());
+      const double off = length(commanded.inverse() * odo);
       pose_margin_m += tol;
       if (off > tol) {
         f.odometry_fault = true;
@@ -1033,15 +1036,14 @@ struct DemolitionLoop::Impl {
     const auto planeLabel = [&](const Eigen::Vector3d& q) {
       const double a = wf.along(q), h = wf.height(q), d = wf.front(q);
       const bool on = a > wall_left_m - band && a < wall_right_m + band && h > 0.015 && h < wall_top_m + band;
-      if (!on) return std::uint8_t(kOther);
-      if (d > 0.01 && d < 0.3) {
-        for (const Cylinder& t : tubes) {
-          const Eigen::Vector3d x = 0.5 * t.length * t.direction.normalized();
-          if (distanceToSegment(q, t.point - x, t.point + x) < t.radius + band) return std::uint8_t(kObstacle);
-        }
-      }
+      if (!on || d >= 0.3) return std::uint8_t(kOther);
+      const auto atTube = [&](const Cylinder& t) {
+        const robot::Capsule k = robot::capsuleOf(t);
+        return distanceToSegment(q, k.a, k.b) - k.radius < band;
+      };
+      if (d > 0.01 && std::any_of(tubes.begin(), tubes.end(), atTube)) return std::uint8_t(kObstacle);
       if (std::abs(d) <= band) return std::uint8_t(kWall);
-      return std::uint8_t(d > band && d < 0.3 ? kObstacle : kOther);
+      return std::uint8_t(d > band ? kObstacle : kOther);
     };
     s.labels_from_plane = by_plane;
     s.labelled = s.labelled || by_plane;

@@ -177,7 +177,7 @@ IkResult YoubotModel::inverse(const Eigen::Vector3d& tip, const Eigen::Vector3d&
   const double L = params_.tool.length_m, C = params_.tool.offset_m;
   // The bracket along arm_link_5's x, which joint 5 turns by the roll about the approach: x5 = cos(roll) x4 +
   // sin(roll) y4, and y4 is the arm plane's normal n (left of the radial). Its in-plane part adds to joint 5's
-  // offset along x4; its normal part w moves the tip off the arm's plane, which then passes beside the tip:
+  // offset along x4; its normal part `side` moves the tip off the arm's plane, which then passes beside the tip:
   // the tip = joint 1's axis + r e(psi) + side n(psi).
   const double X = urdf::kJ5X + C * std::cos(roll), side = C * std::sin(roll);
   const double r0 = d.norm(), h = p.z(), a_h = a.z();

@@ -55,6 +55,7 @@ TEST_CASE("closed loop on the mock-up, seeds 1 and 2: no collision, aligned, pro
     CHECK(s.relocate_true_error_max_deg <= 1.0);
     CHECK(s.empty_push_area_max_m2 < 0.2 * 0.07 * 0.045);  // a push that removed nothing measures < 1/5 brick
     CHECK(s.progress_error_max_pp <= 3.0);
+    CHECK(s.push_area_error_median_pct <= 5.0);
     CHECK(s.push_area_error_max_pct <= 10.0);
     CHECK(s.demolished_bricks >= 0.95 * s.removable_bricks);
     WARN("seed " << seed << ": " << s.demolished_bricks << "/" << s.removable_bricks << " removable bricks demolished, "
