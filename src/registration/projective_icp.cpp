@@ -6,6 +6,7 @@
 // the spin about its normal; only the obstacles and the wall's edges pin those. Weighting every residual by
 // the sensor's noise model and adding the odometry as a Gaussian prior lets the data decide where it is
 // informative and keeps the odometry where it is not (DESIGN.md; issue 4 item 3).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -32,6 +33,7 @@ struct PackedTarget {
   std::uint64_t id = 0;
   int width = 0, height = 0, scale = 1;
   float fx = 0, fy = 0, cx = 0, cy = 0;
+  float max_z = 0;  // the deepest reading: a reference cut at a range (the wall and what is before it) ends there
   std::vector<TargetPixel> pixels;
   void build(const ScanView& tgt) {
     id = tgt.id;
@@ -44,11 +46,13 @@ struct PackedTarget {
     cy = static_cast<float>(tgt.camera.cy / scale);
     pixels.resize(tgt.level_points.size());
     const bool normals = tgt.hasNormals();
+    max_z = 0;
     for (std::size_t i = 0; i < pixels.size(); ++i) {
       TargetPixel& t = pixels[i];
       t.p = tgt.level_points[i];
       t.n = normals ? tgt.level_normals[i] : ScanView::nanPoint();
       t.state = !ScanView::valid(t.p) ? 0 : (ScanView::valid(t.n) ? 2 : 1);
+      if (t.state != 0) max_z = std::max(max_z, t.p.z());
     }
   }
 };
@@ -109,6 +113,7 @@ struct Accumulated {
   Vector6d g = Vector6d::Zero();
   double sse = 0.0;
   std::size_t inliers = 0, projectable = 0, overlapping = 0, candidates = 0;
+  std::size_t beyond = 0;  // samples deeper than the target's deepest reading by more than the gate
 };
 
 Accumulated accumulate(const std::vector<Eigen::Vector3f>& pts, const PackedTarget& tgt, const Pose& T,
@@ -125,6 +130,15 @@ Accumulated accumulate(const std::vector<Eigen::Vector3f>& pts, const PackedTarg
     Eigen::Vector3f q = Eigen::Vector3f::Zero(), n = Eigen::Vector3f::Zero();
     // The gate never closes below the sensor's own noise at that depth (far points are noisier).
     const float gate = std::max(gate_m, 6.0f * s1 * pt.z() * pt.z());
+    // Deeper than anything the target holds by more than the gate, a sample is within the gate of no target
+    // point whatever pixel it lands on: it cannot pull the pose, and it says nothing about the pose either.
+    // A reference cut behind the wall (the autonomy loop's survey) meets these wherever the wall has been
+    // demolished since and the room behind shows through; counted as misses, they read as misregistration
+    // once most of the wall is down. So they are left out of the overlap and the inlier fractions.
+    if (pt.z() > tgt.max_z + gate) {
+      ++acc.beyond;
+      continue;
+    }
     const Assoc a = associate(tgt, pt, gate, q, n);
     if (a == Assoc::NotProjectable) continue;
     ++acc.projectable;
@@ -289,7 +303,8 @@ RefineResult statistics(const ScanView& src, const Pose& T, const Accumulated& a
   r.inliers = acc.inliers;
   r.rmse_m = acc.inliers ? std::sqrt(acc.sse / acc.inliers) : 0.0;
   r.inlier_fraction = acc.candidates ? static_cast<double>(acc.inliers) / acc.candidates : 0.0;
-  r.overlap_fraction = src.samples.empty() ? 0.0 : static_cast<double>(acc.overlapping) / src.samples.size();
+  const std::size_t seen = src.samples.size() > acc.beyond ? src.samples.size() - acc.beyond : 0;
+  r.overlap_fraction = seen ? static_cast<double>(acc.overlapping) / seen : 0.0;
   r.hessian = acc.H;
   return r;
 }
