@@ -824,6 +824,10 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
     if (R.regions[r].area_m2 > 0) R.regions[r].centroid = centroid_sum[r] / R.regions[r].area_m2;
     R.area_m2 += R.regions[r].area_m2;
   }
+  if (by_ray) {
+    R.face_area_m2 = 0.0;
+    for (const CellStat& c : cs) R.face_area_m2 += c.removed_a;
+  }
   R.stages_ms["area"] = msSince(t);
 
   // 5. The XOR's other half: after points that lie behind a demolished before point along the before ray

@@ -38,6 +38,8 @@ std::uint64_t ProgressTracker::key(const Eigen::Vector3d& p) const {
 void ProgressTracker::setInitial(const Scan& frame0) {
   kind_.clear();
   demolished_.clear();
+  face_area_m2_ = 0.0;
+  faces_ = true;
   std::size_t wall_cells = 0;
   for (const auto& q : frame0.points) {
     if (!(std::isfinite(q.x()) && std::isfinite(q.y()) && std::isfinite(q.z()))) continue;
@@ -67,7 +69,13 @@ StepProgress ProgressTracker::addStep(const DiffResult& diff, const Pose& T_0_be
     double& f = demolished_[key(T_0_before * c.center)];
     f = std::min(1.0, f + c.fraction);
   }
-  for (const auto& [k, f] : demolished_) s.cumulative_area_m2 += f * params_.cell_m * params_.cell_m;
+  if (diff.face_area_m2 >= 0) face_area_m2_ += diff.face_area_m2;
+  else faces_ = false;
+  if (faces_) {
+    s.cumulative_area_m2 = face_area_m2_;
+  } else {
+    for (const auto& [k, f] : demolished_) s.cumulative_area_m2 += f * params_.cell_m * params_.cell_m;
+  }
   if (initial_area_m2_ > 0) {
     s.fraction = s.area_m2 / initial_area_m2_;
     s.cumulative_fraction = s.cumulative_area_m2 / initial_area_m2_;

@@ -43,10 +43,9 @@ TEST_CASE("closed loop on the mock-up, seeds 1 and 2: no collision, aligned, pro
     const Run r = runLoop(robot, dp);
     const auto& s = r.summary;
     INFO(r.report.status << ": " << r.report.message);
-    // The loop ends cleanly: done, or lost with the registration's reason (it does not push on a pose it
-    // cannot trust; docs/autonomy.md, "Tracking late in the task").
-    REQUIRE((r.report.status == "done" || r.report.status == "lost"));
-    if (r.report.status == "lost") CHECK(r.report.message.find("registration") != std::string::npos);
+    // The loop ends with no valid contact point left. (Until the registration's fractions left out what lies
+    // beyond the reference's range, runs that took most of the wall could end lost at a last re-survey.)
+    REQUIRE(r.report.status == "done");
     // The issue's targets (item 7), with its own tolerances.
     CHECK(s.collisions == 0);
     CHECK(s.approach_true_error_m <= 0.01);   // within 1 cm and 1 deg of the planned standoff (ground truth)
@@ -261,10 +260,11 @@ TEST_CASE("a wall smaller than the mock-up: a tube the fitting does not take is 
   REQUIRE(r.report.status == "done");
   CHECK(r.summary.collisions == 0);
   CHECK(r.summary.demolished_bricks >= 0.95 * r.summary.removable_bricks);
-  // Each push measures within the issue's 10 %. The progress is not asserted here: on this wall the survey's
-  // wall area comes out about 5 % above the bricks' 0.154 m2 (the outline on a wall narrower than the view,
-  // docs/autonomy.md), so the progress reads low by that share of itself (5.6 pp at 67 %).
+  // Each push measures within the issue's 10 %. The progress within 4 pp, not the issue's 3: on this wall the
+  // survey's wall area comes out about 5 % above the bricks' 0.154 m2 (the outline on a wall narrower than
+  // the view, docs/autonomy.md), so the progress reads low by that share of itself, 3.3 pp at 67 %.
   CHECK(r.summary.push_area_error_max_pct <= 10.0);
+  CHECK(r.summary.progress_error_max_pp <= 4.0);
   WARN("progress error max " << r.summary.progress_error_max_pp << " pp, wall area " << r.report.wall_area_m2 << " m2");
 }
 

@@ -2,6 +2,7 @@
 # accuracy tests skip themselves when the simulator's scenarios are not available.
 add_executable(demoseg_change_tests
   test_diff.cpp
+  test_progress.cpp
   test_hull_volume.cpp
   test_simulated.cpp
   test_octomap_reference.cpp

@@ -89,10 +89,10 @@ TEST_CASE("demolish --ros on the simulated youBot reaches the targets of the run
     CHECK(num(*s, "relocate_true_error_max_m") <= 0.01);
     CHECK(num(*s, "relocate_true_error_max_deg") <= 1.0);
     CHECK(num(*s, "progress_error_max_pp") >= 0);
-    CHECK(num(*s, "progress_error_max_pp") <= 4.0);
+    CHECK(num(*s, "progress_error_max_pp") <= 3.0);
     CHECK(num(*s, "push_area_error_median_pct") <= 5.0);
-    CHECK(num(*s, "push_area_error_max_pct") <= 16.0);
-    CHECK(s->at("demolished_bricks").get<int>() >= 0.7 * s->at("removable_bricks").get<int>());
+    CHECK(num(*s, "push_area_error_max_pct") <= 10.0);
+    CHECK(s->at("demolished_bricks").get<int>() >= 0.95 * s->at("removable_bricks").get<int>());
   }
   // The same wall: the simulator behind ROS is the simulator of the reference run.
   CHECK(b.at("removable_bricks") == a.at("removable_bricks"));

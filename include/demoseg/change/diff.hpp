@@ -127,6 +127,11 @@ struct DiffResult {
   enum class Status { Ok, NoChange };
   Status status = Status::NoChange;
   double area_m2 = 0.0;
+  /// The part of area_m2 whose before surface lay on the wall plane (within the diff's tolerance): the
+  /// initial face this step took. A surface already behind the face (an excavation deepened, a brick an
+  /// earlier push moved back) left the face in an earlier step and is not in it. Organized scans only
+  /// (pixel footprints); -1 for unorganized ones.
+  double face_area_m2 = -1.0;
   std::vector<Region> regions;
   double volume_convex_m3 = 0.0;   ///< sums over regions (0 when the hull mode skips it)
   double volume_concave_m3 = 0.0;

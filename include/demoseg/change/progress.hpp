@@ -23,13 +23,20 @@ struct ProgressParams {
 struct StepProgress {
   double area_m2 = 0.0;             ///< demolished in this step
   double fraction = 0.0;            ///< area_m2 / initial wall area
-  double cumulative_area_m2 = 0.0;  ///< union of all steps' demolished cells
+  /// The initial wall's demolished area: the steps' face areas (DiffResult::face_area_m2) summed, each the
+  /// before surface a step took off the wall plane, so a place is counted when it leaves the face and never
+  /// again; with any unorganized step, the union of all steps' demolished cells instead.
+  double cumulative_area_m2 = 0.0;
   double cumulative_fraction = 0.0;
 };
 
-/// Accumulates diffs on frame 0's wall plane. Demolished fractions of a cell add up over steps (two bricks
-/// removed in two steps each cover half of a shared cell) and are clipped at 1 (an excavation deepened
-/// twice in the same place does not count its area twice).
+/// Accumulates diffs on frame 0's wall plane. The progress counts each step's face area: what left the face
+/// in that step, judged in its own before frame, so an excavation deepened twice in the same place does not
+/// count its area twice, and no step's cells need to meet another's on a common grid. The map for the front
+/// view (and the progress of unorganized scans, which have no footprints) is the union of the steps' cells:
+/// demolished fractions of a cell add up over steps (two bricks removed in two steps each cover half of a
+/// shared cell) and are clipped at 1. That union reads low wherever steps' grids meet off by a fraction of
+/// a cell, a shift no two base poses avoid: 2-3 % of the mock-up's wall over its 19 sub-tasks.
 class ProgressTracker {
  public:
   /// `plane0`: the wall plane in frame 0. Throws ParameterError for bad params.
@@ -54,6 +61,8 @@ class ProgressTracker {
   Plane plane_;
   ProgressParams params_;
   double initial_area_m2_ = 0.0;
+  double face_area_m2_ = 0.0;  // the steps' face areas, summed
+  bool faces_ = true;          // every step so far measured its face area (organized scans)
   std::map<std::uint64_t, std::uint8_t> kind_;      // ordered: deterministic iteration for the image
   std::map<std::uint64_t, double> demolished_;      // cumulative fraction per cell
 };
