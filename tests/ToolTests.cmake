@@ -38,6 +38,10 @@ demoseg_exit_code_test(2 "a pusher offset out of its range (CLI11 check)" "demol
                        "--tool-offset: Value -0.1 not in range")
 demoseg_exit_code_test(2 "a pusher offset that is not a number (ParameterError)"
                        "demolish;--tool-offset;nan;--out;${_bad}/dm" "tool.offset_m must be in [0, 0.5) m")
+demoseg_exit_code_test(2 "a camera tilt range beyond the motor's (CLI11 check)"
+                       "demolish;--camera-tilt-max;50;--out;${_bad}/dm" "--camera-tilt-max: Value 50 not in range")
+demoseg_exit_code_test(2 "a camera tilt range with --ros (the robot's own)"
+                       "demolish;--ros;--camera-tilt-max;27;--out;${_bad}/dm" "--camera-tilt-max excludes --ros")
 demoseg_exit_code_test(3 "a missing input" "info;/nonexistent/dataset" "/nonexistent/dataset: no such file")
 demoseg_exit_code_test(3 "a malformed camera.json" "info;${_bad}/bad-camera"
                        "bad-camera/camera.json: malformed JSON")

@@ -223,6 +223,7 @@ void DemolitionParams::validate() const {
     fail("odometry_tolerance_m and odometry_tolerance_fraction must be finite and >= 0");
   if (max_degraded_retakes < 0 || max_degraded_retakes > 100) fail("max_degraded_retakes must be in [0, 100]");
   if (!(wide_view_margin_px < 200)) fail("wide_view_margin_px must be < 200 (negative: off)");
+  if (!(tilt_view_margin_px < 200)) fail("tilt_view_margin_px must be < 200 (negative: off)");
 }
 
 struct DemolitionLoop::Impl {
@@ -239,7 +240,37 @@ struct DemolitionLoop::Impl {
   mutable std::vector<std::vector<std::pair<double, double>>> zones;  // per course: designatedZones()
   mutable bool zones_valid = false;
 
-  Pose T_base_cam, T_cam_base;
+  Pose T_base_cam, T_cam_base;  // the camera mount at tilt 0
+  double tilt_pivot_m = 0;       // the tilt motor's axis under the optical centre
+  // The camera's extrinsic when a snapshot was taken: the mount, turned by the tilt its sensor read.
+  Pose mount(const Snapshot& s) const { return mountAt(s.camera_tilt_rad); }
+  Pose mountAt(double tilt_rad) const { return T_base_cam * robot::kinectTiltMotion(tilt_rad, tilt_pivot_m); }
+  double tilt_cmd = 0;       // the tilt last commanded
+  bool tilt_moved = false;   // commanded since the last snapshot: the camera moved though the base did not
+  Pose T_model_base_survey = Pose::Identity();  // where the survey was taken from
+  // The frame the propagator started on (the survey, a re-survey). Views with the camera tilted go to a
+  // second propagator started on the same frame: their poses come from the base's and the tilt's, and their
+  // registrations (a view of the wall's top and the room above it, or of its foot and the floor) must not
+  // become the guess the next relocation's registration starts from.
+  struct Reference {
+    DepthImage depth;
+    CameraIntrinsics camera;
+    Pose odometry = Pose::Identity();
+    double time_s = 0;
+  } reference;
+  std::optional<Propagator> tilt_prop;
+  void startFrom(const DepthImage& ref, const Snapshot& s) {
+    reference = Reference{ref, s.camera, s.odometry_camera, s.time_s};
+    tilt_prop.reset();
+  }
+  Propagator& propagatorNow() {
+    if (tilt_cmd == 0.0) return prop;
+    if (!tilt_prop) {
+      tilt_prop.emplace(makeParams(p));
+      tilt_prop->process(reference.depth, reference.camera, reference.odometry, reference.time_s);
+    }
+    return *tilt_prop;
+  }
   Propagator prop;   // refined: every frame to the survey
   WallFrame wf;                  // model frame = frame-0 camera (the survey)
   Plane plane0;
@@ -254,6 +285,9 @@ struct DemolitionLoop::Impl {
     Snapshot snap;
     FrameResult result;
     Pose T_model_cam = Pose::Identity();
+    // The base's pose when the base did not move since the frame it was found on: kept as it was, so that the
+    // tilt sensor's noise (which the mount turns by) does not move the arm's world between pushes.
+    std::optional<Pose> T_model_base;
     int stamp = 0;
     bool dead_reckoned = false;
     // Registration was lost and the odometry since the frame before disagrees with the moves commanded:
@@ -288,6 +322,7 @@ struct DemolitionLoop::Impl {
     p.validate();
     T_base_cam = robot.model().params().T_base_camera;
     T_cam_base = T_base_cam.inverse();
+    tilt_pivot_m = robot.model().params().kinect_tilt_pivot_m;
   }
   static PropagatorParams makeParams(const DemolitionParams& p) {
     PropagatorParams pp = variantParams(p.variant);
@@ -329,13 +364,13 @@ struct DemolitionLoop::Impl {
       return std::nullopt;
     }
     WallSeen w;
-    w.plane_base = r.plane.transformed(T_base_cam);
+    w.plane_base = r.plane.transformed(mount(s));
     const WallFrame f(w.plane_base, Pose::Identity());
     std::vector<double> along, height;
     for (int v = 0; v < d.height; v += 2) {
       for (int u = 0; u < d.width; u += 2) {
         if (d.at(u, v) == 0 || r.labels.at(u, v) != kWall) continue;
-        const Eigen::Vector3d q = T_base_cam * pixelPoint(d, s.camera, u, v);
+        const Eigen::Vector3d q = mount(s) * pixelPoint(d, s.camera, u, v);
         // "Wall" labels everything behind the plane too (the background); the wall itself is on the plane.
         if (std::abs(w.plane_base.signedDistance(q)) > 2 * p.wall_band_m) continue;
         along.push_back(f.along(q));
@@ -421,12 +456,16 @@ struct DemolitionLoop::Impl {
   void perceive(Frame& f, bool moved, std::string* why, bool observe = true) {
     const Frame prev = f;
     f.snap = robot.snapshot();
+    f.T_model_base.reset();
     f.odometry_fault = false;
     f.readings = readingsOf(f.snap.depth);
-    f.result = prop.process(f.snap.depth, f.snap.camera, f.snap.odometry_camera, f.snap.time_s);
+    f.result = propagatorNow().process(f.snap.depth, f.snap.camera, f.snap.odometry_camera, f.snap.time_s);
     f.dead_reckoned = false;
     if (!moved) {
-      f.T_model_cam = prev.T_model_cam;
+      // The base stands where it stood. The camera too, unless the tilt motor moved it: then the base's pose
+      // and the tilt the sensor reads now (the motor stops where it does, not at the command).
+      f.T_model_base = baseEstimate(prev);
+      f.T_model_cam = tilt_moved ? *f.T_model_base * mount(f.snap) : prev.T_model_cam;
       f.dead_reckoned = prev.dead_reckoned;
     } else if (f.result.status != FrameStatus::Lost) {
       f.T_model_cam = T_model_ref * f.result.pose;
@@ -442,7 +481,8 @@ struct DemolitionLoop::Impl {
       const auto length = [&](const Pose& m) {
         return std::max(m.translation().norm(), kTurnArm_m * Eigen::AngleAxisd(m.linear()).angle());
       };
-      const Pose odo = (prev.snap.odometry_camera * T_cam_base).inverse() * (f.snap.odometry_camera * T_cam_base);
+      const Pose odo = (prev.snap.odometry_camera * mount(prev.snap).inverse()).inverse() *
+                       (f.snap.odometry_camera * mount(f.snap).inverse());
       const double path = commanded.translation().norm() + kTurnArm_m * Eigen::AngleAxisd(commanded.linear()).angle();
       const double tol = p.odometry_tolerance_m + p.odometry_tolerance_fraction * path;
       const double off = length(commanded.inverse() * odo);
@@ -454,6 +494,7 @@ struct DemolitionLoop::Impl {
       }
     }
     commanded = Pose::Identity();
+    tilt_moved = false;
     f.stamp = stamps++;
     // A degraded frame's pose or view is suspect (a slide it re-localised, an occluder, blur), as is a pose
     // dead-reckoned on faulty odometry: the wall map, which every contact check reads, keeps what it had; the
@@ -483,7 +524,7 @@ struct DemolitionLoop::Impl {
     if (!torn(f)) good_readings = f.readings;
     return n;
   }
-  Pose baseEstimate(const Frame& f) const { return f.T_model_cam * T_cam_base; }
+  Pose baseEstimate(const Frame& f) const { return f.T_model_base ? *f.T_model_base : f.T_model_cam * mount(f.snap).inverse(); }
 
   void survey(DemolitionReport& rep) {
     Frame f;
@@ -492,14 +533,16 @@ struct DemolitionLoop::Impl {
     // The reference frame holds the wall and what is on it, not the room behind (see seeWall).
     const DepthImage ref = cropped(f.snap.depth, rep.approach.standoff_m + 0.5, f.snap.camera.depth_scale);
     f.result = prop.process(ref, f.snap.camera, f.snap.odometry_camera, f.snap.time_s);  // throws DataError
+    startFrom(ref, f.snap);
     f.T_model_cam = Pose::Identity();
     plane0 = f.result.plane;
-    const Plane base_plane = plane0.transformed(T_base_cam);
+    const Plane base_plane = plane0.transformed(mount(f.snap));
     if (std::abs(base_plane.signedDistance(Eigen::Vector3d::Zero()) - rep.approach.standoff_m) > 0.03 ||
         std::abs(std::atan2(-base_plane.normal().x(), -base_plane.normal().z())) > 2 * kDeg) {
       throw DataError("the survey's wall plane is not the one the approach aligned to");
     }
-    wf = WallFrame(plane0, T_cam_base);
+    T_model_base_survey = mount(f.snap).inverse();
+    wf = WallFrame(plane0, T_model_base_survey);
     for (const Obstacle& o : prop.worldObstacles()) {
       if (o.type == Obstacle::Type::Cylinder) tubes.push_back(o.cylinder);
     }
@@ -1208,16 +1251,20 @@ struct DemolitionLoop::Impl {
   // ---- measuring from farther back (wide_view_margin_px) ------------------------------------------------
   // What a push at `c` may take or make fall: its brick, whose joints the loop does not know (a unit either
   // side along the course), and the course above; clipped to the surveyed wall.
-  std::array<Eigen::Vector3d, 4> pushRegion(const ContactCheck& c) const {
+  // `column`: up to the top of the wall that stands over the contact instead (a brick that falls takes down
+  // what it held, and the courses over it may rest on nothing else), as far as the wall map shows it standing.
+  std::array<Eigen::Vector3d, 4> pushRegion(const ContactCheck& c, bool column = false) const {
     const double H = p.brick_size_m.y(), W = p.brick_size_m.x();
-    const double h0 = std::max(0.0, std::floor(c.height_m / H) * H), h1 = std::min(wall_top_m, h0 + 2 * H);
+    const double h0 = std::max(0.0, std::floor(c.height_m / H) * H);
+    double h1 = std::min(wall_top_m, h0 + 2 * H);
+    while (column && h1 < wall_top_m - 1e-9 && intact(c.along_m, h1 + 0.5 * H)) h1 = std::min(wall_top_m, h1 + H);
     const double a0 = std::max(wall_left_m, c.along_m - W), a1 = std::min(wall_right_m, c.along_m + W);
     return {wf.point(a0, h0), wf.point(a1, h0), wf.point(a1, h1), wf.point(a0, h1)};
   }
   // A planar quadrilateral in front of a pinhole camera is inside its image when its corners are.
-  bool inView(const Pose& T_model_cam, const CameraIntrinsics& c, const std::array<Eigen::Vector3d, 4>& q) const {
+  bool inView(const Pose& T_model_cam, const CameraIntrinsics& c, const std::array<Eigen::Vector3d, 4>& q,
+              double m) const {
     const Pose T_cam_model = T_model_cam.inverse();
-    const double m = p.wide_view_margin_px;
     return std::all_of(q.begin(), q.end(), [&](const Eigen::Vector3d& x) {
       double u = 0, v = 0;
       return project(c, T_cam_model * x, &u, &v) && u >= m && u <= c.width - 1 - m && v >= m && v <= c.height - 1 - m;
@@ -1228,12 +1275,31 @@ struct DemolitionLoop::Impl {
   std::optional<double> wideStandoff(const ContactCheck& c, double along, double working, const CameraIntrinsics& cam) const {
     if (p.wide_view_margin_px < 0) return std::nullopt;
     const auto region = pushRegion(c);
-    if (inView(baseEstimate(last) * T_base_cam, cam, region)) return std::nullopt;
-    const double survey = wf.front(T_cam_base.translation());
+    if (inView(last.T_model_cam, cam, region, p.wide_view_margin_px)) return std::nullopt;
+    const double survey = wf.front(T_model_base_survey.translation());
     for (double d = working + 0.02; d < survey; d += 0.02) {
-      if (inView(wf.basePose(along, d) * T_base_cam, cam, region)) return d;
+      if (inView(wf.basePose(along, d) * T_base_cam, cam, region, p.wide_view_margin_px)) return d;
     }
     return std::max(working, survey);  // the wall's whole view: the best there is
+  }
+  bool tilting() const { return p.tilt_view_margin_px >= 0 && robot.maxCameraTilt() > 0; }
+  // The camera tilt from which a push's region is in view: nullopt when the view as it is sees it (or the
+  // camera does not tilt); else the smallest on a 3 deg grid within the motor's range that does, or nullopt
+  // when none does (the push is measured as it is).
+  std::optional<double> tiltFor(const ContactCheck& c, const Pose& T_model_base, const CameraIntrinsics& cam) const {
+    if (!tilting()) return std::nullopt;
+    const double m = p.tilt_view_margin_px, max = robot.maxCameraTilt(), step = 3 * kDeg;
+    // The whole column that may come down if one view holds it, else the brick and the course above.
+    for (const bool column : {true, false}) {
+      const auto region = pushRegion(c, column);
+      if (inView(last.T_model_cam, cam, region, m)) return std::nullopt;
+      for (int k = 0; k * step <= max + 1e-9; ++k) {
+        for (const double t : {k * step, -k * step}) {
+          if (inView(T_model_base * mountAt(t), cam, region, m)) return t;
+        }
+      }
+    }
+    return std::nullopt;
   }
   bool registered(const Frame& f) const { return !f.dead_reckoned && f.result.status == FrameStatus::Ok; }
   // `after` registered to `before` directly (odometry IA + ICP on the pair, no reference): late in the task
@@ -1259,6 +1325,7 @@ struct DemolitionLoop::Impl {
   // under a new stamp (the contact checks read only the latest stamp).
   void repose(Frame& f, const Pose& T_model_cam, bool dead_reckoned, bool observe) {
     f.T_model_cam = T_model_cam;
+    f.T_model_base.reset();
     f.dead_reckoned = dead_reckoned;
     f.stamp = stamps++;
     if (observe && f.result.status != FrameStatus::Degraded && !f.odometry_fault)
@@ -1300,11 +1367,19 @@ struct DemolitionLoop::Impl {
   }
   // Every base move after the approach: the odometry check in perceive compares against what was commanded.
   void move(const Eigen::Vector3d& inc) {
+    // The base moves with the camera level: relocations register (and dead-reckon) from the mount at tilt 0.
+    tiltTo(0.0);
     robot.moveBase(inc.x(), inc.y(), inc.z());
     Pose m = Pose::Identity();
     m.translation() = Eigen::Vector3d(inc.x(), 0.0, inc.y());
     m.linear() = Eigen::AngleAxisd(inc.z(), Eigen::Vector3d::UnitY()).toRotationMatrix();
     commanded = commanded * m;
+  }
+  void tiltTo(double tilt_rad) {
+    if (tilt_rad == tilt_cmd) return;
+    robot.tiltCamera(tilt_rad);
+    tilt_cmd = tilt_rad;
+    tilt_moved = true;
   }
   // Drives to (along, standoff) and takes a snapshot there (one move: it only has to see).
   void lookFrom(double along, double standoff, std::string* why) {
@@ -1320,7 +1395,7 @@ struct DemolitionLoop::Impl {
     if (resurveys >= p.max_resurveys) return false;
     ++resurveys;
     for (int it = 0; it < 2; ++it) {
-      const Eigen::Vector3d inc = increment(baseEstimate(last), T_cam_base);
+      const Eigen::Vector3d inc = increment(baseEstimate(last), T_model_base_survey);
       move(inc);
       perceive(last, true, why);
       // The re-survey's last frame becomes the reference for every later one: never a degraded one.
@@ -1339,6 +1414,7 @@ struct DemolitionLoop::Impl {
     const DepthImage ref = cropped(last.snap.depth, wf.front(T_model_new.translation()) + 0.5, last.snap.camera.depth_scale);
     try {
       last.result = prop.process(ref, last.snap.camera, last.snap.odometry_camera, last.snap.time_s);
+      startFrom(ref, last.snap);
     } catch (const DataError& e) {
       *why = std::string("re-survey: no wall plane to restart from: ") + e.what();
       return false;
@@ -1451,27 +1527,54 @@ struct DemolitionLoop::Impl {
           for (; next < t.contacts.size() && !query; ++next) {
             ContactCheck c = t.contacts[next];
             query = check(c, planner, T_model_base);
+            // A contact the view as it is does not see, with a camera that tilts: look at it (the base and
+            // the arm's pose stay), and check it on that view.
+            if (!query && c.status == "unobserved") {
+              if (const std::optional<double> tilt = tiltFor(c, T_model_base, last.snap.camera); tilt && *tilt != tilt_cmd) {
+                std::string ignored;
+                tiltTo(*tilt);
+                perceive(last, false, &ignored);
+                retakeIfNeeded(last, false, &ignored);
+                c = t.contacts[next];
+                query = check(c, planner, T_model_base);
+              }
+            }
             if (!query) ++pass_rejections[c.status];
             checked.push_back(c);
             if (query) chosen = c;
           }
           if (!query) break;
           double cpu_check = threadCpuMs() - cpu0;
-          // Out of the working view: the before snapshot from farther back (the last wide one if no push
-          // since and it sees the region), then back to work, where the contact is checked again.
+          // Out of the view, with a camera that tilts: tilt it to where it sees the push's region (the base
+          // stays, and so does the arm's pose), and check the contact again on that view.
+          bool looked = false;
+          if (const std::optional<double> tilt = tiltFor(chosen, T_model_base, last.snap.camera); tilt && *tilt != tilt_cmd) {
+            std::string ignored;
+            tiltTo(*tilt);
+            perceive(last, false, &ignored);
+            retakeIfNeeded(last, false, &ignored);
+            looked = true;
+          }
+          // Out of the working view, else: the before snapshot from farther back (the last wide one if no
+          // push since and it sees the region), then back to work, where the contact is checked again.
           const double along = 0.5 * (t.a0 + t.a1);
-          const std::optional<double> wide = wideStandoff(chosen, along, t.standoff, last.snap.camera);
+          const std::optional<double> wide =
+              tilting() ? std::nullopt : wideStandoff(chosen, along, t.standoff, last.snap.camera);
           std::optional<Frame> wide_before;
           Pose T_model_base_now = T_model_base;
           std::optional<robot::CollisionChecker> checker_now;
           std::optional<planning::ArmPlanner> planner_now;
-          if (wide && wide_frame && inView(wide_frame->T_model_cam, wide_frame->snap.camera, pushRegion(chosen))) {
+          if (wide && wide_frame &&
+              inView(wide_frame->T_model_cam, wide_frame->snap.camera, pushRegion(chosen), p.wide_view_margin_px)) {
             wide_before = *wide_frame;  // seen from there after the last push: no need to go back
           } else if (wide) {
             std::string ignored;
             lookFrom(along, *wide, &ignored);
             wide_before = wide_frame = last;
             if (!backToWork(t, slog, rep)) return finish(rep);
+            looked = true;
+          }
+          if (looked) {
             const double cpu2 = threadCpuMs();
             T_model_base_now = baseEstimate(last);
             checker_now.emplace(this->checker(T_model_base_now));
@@ -1492,6 +1595,7 @@ struct DemolitionLoop::Impl {
           s.base_estimate = T_model_base_now;
           if (truth) s.base_true = truth->trueBase();
           s.contact = chosen;
+          s.camera_tilt_deg = last.snap.camera_tilt_rad / kDeg;
           s.contacts_checked = int(checked.size());
           s.contacts_rejected = int(checked.size()) - 1;
           const planning::ArmPlan plan = use.plan(*query);
@@ -1617,7 +1721,7 @@ struct DemolitionLoop::Impl {
   DemolitionReport& finish(DemolitionReport& rep) {
     if (truth) rep.true_progress = truth->trueProgress();
     rep.designated = designatedNow();
-    const Pose target = T_cam_base;  // the survey pose, model frame
+    const Pose target = T_model_base_survey;  // the survey pose, model frame
     std::string why;
     for (int it = 0; it < 2; ++it) {
       const Eigen::Vector3d inc = increment(baseEstimate(last), target);

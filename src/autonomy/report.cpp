@@ -238,6 +238,7 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
     if (st.base_true) j["base_true"] = pose2d(*st.base_true);
     if (st.collision) j["collision_what"] = st.collision_what;
     if (st.measured_standoff_m > 0) j["measured_standoff_m"] = st.measured_standoff_m;
+    if (st.camera_tilt_deg != 0) j["camera_tilt_deg"] = st.camera_tilt_deg;
     if (st.pair_registered) j["pair_registered"] = true;
     if (st.plane_refit) j["plane_refit"] = {{"offset_mm", st.plane_refit_offset_mm}, {"angle_deg", st.plane_refit_angle_deg}};
     if (st.truth) {

@@ -28,6 +28,8 @@ struct SimRobot::Impl {
   sim::BasePose start;
   std::unique_ptr<sim::Robot> base;
   int snapshots = 0, pushes = 0, collisions = 0, walled_in_pushes = 0;
+  double tilt_cmd = 0, tilt = 0;  // the tilt motor's command and where it stopped (rad)
+  int tilts = 0;
   std::vector<Eigen::Vector3d> tips;  // world, the deepest point of every push
   PushTruth last;
   double removed_area_m2 = 0;
@@ -257,7 +259,15 @@ SimRobotParams simWall(std::uint64_t seed, double width_m, double height_m, int 
   return sp;
 }
 
-SimRobot::SimRobot(const SimRobotParams& params) : impl_(std::make_unique<Impl>(params)) { params.kinect.validate(); }
+SimRobot::SimRobot(const SimRobotParams& params) : impl_(std::make_unique<Impl>(params)) {
+  params.kinect.validate();
+  if (!(params.camera_tilt_max_deg >= 0 && params.camera_tilt_max_deg < 90) ||
+      !(params.camera_tilt_error_deg >= 0 && params.camera_tilt_error_deg < 10) ||
+      !(params.camera_tilt_reading_deg >= 0 && params.camera_tilt_reading_deg < 10)) {
+    throw ParameterError("SimRobotParams: camera_tilt_max_deg must be in [0, 90), camera_tilt_error_deg and "
+                         "camera_tilt_reading_deg in [0, 10)");
+  }
+}
 SimRobot::~SimRobot() = default;
 
 const robot::YoubotModel& SimRobot::model() const { return impl_->model; }
@@ -266,15 +276,38 @@ Snapshot SimRobot::snapshot() {
   Impl& s = *impl_;
   s.base->wait();
   sim::Rng rng = sim::Rng::stream(s.params.seed, 0x5A4E, static_cast<std::uint64_t>(s.snapshots++));
-  sim::RenderedFrame f = sim::renderKinect(s.world.scene(), s.base->trueCamera(), s.params.kinect, rng);
+  const double pivot = s.model.params().kinect_tilt_pivot_m;
+  sim::RenderedFrame f = sim::renderKinect(s.world.scene(), s.base->trueCamera() * robot::kinectTiltMotion(s.tilt, pivot),
+                                           s.params.kinect, rng);
   Snapshot out;
   out.depth = std::move(f.depth);
   out.rgb = std::move(f.rgb);
   out.camera = s.params.kinect.camera;
-  out.odometry_camera = s.base->odometryCamera();
+  if (s.params.camera_tilt_max_deg > 0) {
+    sim::Rng acc = sim::Rng::stream(s.params.seed, 0x7118, static_cast<std::uint64_t>(s.snapshots));
+    out.camera_tilt_rad = s.tilt + acc.normal(0.0, s.params.camera_tilt_reading_deg * kPi / 180.0);
+  }
+  out.odometry_camera = s.base->odometryCamera() * robot::kinectTiltMotion(out.camera_tilt_rad, pivot);
   out.time_s = s.base->time();
   return out;
 }
+
+double SimRobot::maxCameraTilt() const { return impl_->params.camera_tilt_max_deg * kPi / 180.0; }
+
+void SimRobot::tiltCamera(double tilt_rad) {
+  Impl& s = *impl_;
+  const double max = maxCameraTilt();
+  if (!std::isfinite(tilt_rad) || std::abs(tilt_rad) > max + 1e-9) {
+    throw ParameterError("SimRobot::tiltCamera: " + std::to_string(tilt_rad * 180.0 / kPi) +
+                         " deg is outside the motor's range of +-" + std::to_string(s.params.camera_tilt_max_deg) + " deg");
+  }
+  if (tilt_rad == s.tilt_cmd) return;  // the motor does not move
+  s.tilt_cmd = tilt_rad;
+  sim::Rng rng = sim::Rng::stream(s.params.seed, 0x7117, static_cast<std::uint64_t>(s.tilts++));
+  s.tilt = tilt_rad + rng.normal(0.0, s.params.camera_tilt_error_deg * kPi / 180.0);
+}
+
+double SimRobot::trueCameraTilt() const { return impl_->tilt; }
 
 Pose SimRobot::odometryBase() const { return impl_->base->odometry().toPose(); }
 

@@ -37,6 +37,15 @@ Pose kinectExtrinsic(double height_m, double forward_m, double target_height_m, 
   return T;
 }
 
+Pose kinectTiltMotion(double tilt_rad, double pivot_below_m) {
+  // About the camera's x axis: +tilt turns the optical axis (z) toward -y, up.
+  const Eigen::Vector3d pivot(0.0, pivot_below_m, 0.0);
+  Pose T = Pose::Identity();
+  T.linear() = Eigen::AngleAxisd(tilt_rad, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T.translation() = pivot - T.linear() * pivot;
+  return T;
+}
+
 void YoubotParams::validate() const {
   const auto fail = [](const std::string& why) { throw ParameterError("robot::YoubotParams: " + why); };
   if (!(tool.length_m >= 0 && tool.length_m < 1.0)) fail("tool.length_m must be in [0, 1) m");
@@ -46,6 +55,7 @@ void YoubotParams::validate() const {
     if (!(limits.lower[i] <= limits.upper[i])) fail("joint limits: lower > upper for joint " + std::to_string(i + 1));
   }
   if (!(kinect_size_m.minCoeff() > 0)) fail("kinect_size_m must be > 0");
+  if (!(kinect_tilt_pivot_m >= 0 && kinect_tilt_pivot_m < 0.2)) fail("kinect_tilt_pivot_m must be in [0, 0.2) m");
 }
 
 JointVector candlePose() {

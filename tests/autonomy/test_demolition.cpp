@@ -292,54 +292,85 @@ TEST_CASE("the survey's wall area is the bricks' front area, whatever the survey
   }
 }
 
-TEST_CASE("on a wall taller than the working view, the opt-in wide view measures the top courses' pushes",
+TEST_CASE("on a wall taller than the working view, a tilted camera or the opt-in wide view measures the top courses' pushes",
           "[autonomy][demolition]") {
   // Issue 7 item 8's 1.0 x 0.6 m wall of 10 x 5 x 4 cm bricks: at the 0.66 m working standoff the camera
   // sees about 0.5 m of it, and the loop starts at the top course, so its first pushes are partly out of
-  // view. Measured from the working pose they come out short by the part out of view (the physics: the
-  // diff cannot count what neither snapshot sees); measured from the backed-off pose (wide_view_margin_px)
-  // they must come within the issue's 10 % of the truth. This tests the measurement only: the option is off
-  // by default because whole runs with it end lost and one seed in six (seed 6) collides late in the task
-  // (docs/autonomy.md); the collision count of these first pushes is asserted anyway.
+  // view. Measured from the working view they come out short by the part out of view (the physics: the
+  // diff cannot count what neither snapshot sees); measured with the camera tilted up to them
+  // (tilt_view_margin_px, the default when the camera tilts) or from the backed-off pose (wide_view_margin_px,
+  // opt-in) they must come within the issue's 10 % of the truth. This tests the measurement; the wide view
+  // is off by default because one seed in six collided late in the task with it (docs/autonomy.md), and the
+  // collision count of these first pushes is asserted anyway.
+  enum Mode { kFixed, kTilt, kWide };
   for (const std::uint64_t seed : {1u, 3u}) {
     const Eigen::Vector3d brick(0.10, 0.05, 0.04);
-    double worst[2] = {0, 0};
-    int wide_pushes = 0, measured = 0;
-    for (const double margin : {-1.0, 4.0}) {
+    double worst[3] = {0, 0, 0};
+    int moved_view[3] = {0, 0, 0}, measured[3] = {0, 0, 0};
+    for (const Mode mode : {kFixed, kTilt, kWide}) {
       autonomy::SimRobotParams sp = autonomy::simWall(seed, 1.0, 0.6, 3, 0, &brick);
       // A straight pusher: it reaches this wall's top course (0.575 m) from the working pose, which the
       // default offset one (its rod 0.15 m below the wrist) does not, so the first pushes are the ones out of
       // view. What is tested is the measurement, which does not depend on the tool.
       sp.youbot.tool.offset_m = 0.0;
+      if (mode == kTilt) sp.camera_tilt_max_deg = 27;  // the Kinect v1's motor; else a fixed mount
       autonomy::SimRobot robot(sp);
       autonomy::DemolitionParams dp;
       dp.seed = seed;
       dp.brick_size_m = brick;
       dp.max_pushes = 10;
-      dp.wide_view_margin_px = margin;
+      dp.wide_view_margin_px = mode == kWide ? 4.0 : -1.0;
       const Run r = runLoop(robot, dp);
-      INFO("seed " << seed << ", margin " << margin << ": " << r.report.status << ": " << r.report.message);
+      INFO("seed " << seed << ", mode " << mode << ": " << r.report.status << ": " << r.report.message);
       REQUIRE(r.report.status == "max_pushes");
       CHECK(r.summary.collisions == 0);
       for (const auto& s : r.report.steps) {
         if (!s.truth || s.truth->removed_area_m2 <= 0) continue;
         const double err = std::abs(s.measured_area_m2 - s.truth->removed_area_m2) / s.truth->removed_area_m2;
-        worst[margin > 0] = std::max(worst[margin > 0], err);
-        if (margin > 0) {
-          ++measured;
-          if (s.measured_standoff_m > r.report.subtasks.front().standoff_m + 0.05) ++wide_pushes;
-        }
+        worst[mode] = std::max(worst[mode], err);
+        ++measured[mode];
+        if (mode == kWide && s.measured_standoff_m > r.report.subtasks.front().standoff_m + 0.05) ++moved_view[mode];
+        if (mode == kTilt && s.camera_tilt_deg > 1.5) ++moved_view[mode];  // up: the reading's noise is 0.1 deg
       }
     }
-    INFO("seed " << seed << ": worst push area error " << 100 * worst[0] << " % from the working pose, "
-                 << 100 * worst[1] << " % wide, " << wide_pushes << " of " << measured << " pushes measured wide");
+    INFO("seed " << seed << ": worst push area error " << 100 * worst[kFixed] << " % from the working view, "
+                 << 100 * worst[kTilt] << " % tilted (" << moved_view[kTilt] << " of " << measured[kTilt] << " pushes), "
+                 << 100 * worst[kWide] << " % wide (" << moved_view[kWide] << " of " << measured[kWide] << ")");
     // Many of the first pushes remove nothing (a top brick the course above does not hold is pushed by its
-    // neighbour's push): at least two that removed a brick, from the wide pose.
-    CHECK(measured >= 2);
-    CHECK(wide_pushes >= 2);
-    CHECK(worst[0] > 0.10);   // from the working pose the top course is partly out of view
-    CHECK(worst[1] <= 0.10);  // the issue's bound
-    WARN("seed " << seed << ": worst push area error " << 100 * worst[0] << " % from the working pose, "
-                 << 100 * worst[1] << " % wide");
+    // neighbour's push): at least two that removed a brick, from the tilted view and from the wide pose.
+    CHECK(moved_view[kTilt] >= 2);
+    CHECK(moved_view[kWide] >= 2);
+    CHECK(worst[kFixed] > 0.10);  // from the working view the top course is partly out of view
+    CHECK(worst[kTilt] <= 0.10);  // the issue's bound
+    CHECK(worst[kWide] <= 0.10);
+    WARN("seed " << seed << ": worst push area error " << 100 * worst[kFixed] << " % from the working view, "
+                 << 100 * worst[kTilt] << " % tilted, " << 100 * worst[kWide] << " % wide");
   }
+}
+
+TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progress within 3 pp", "[autonomy][loop]") {
+  // Issue 7 item 8: the wall is taller than the working view, so the pushes at its top and bottom courses
+  // (and the bricks they make fall) are out of the before/after pair; with the Kinect's tilt motor the loop
+  // tilts to them. Asserted: what the six measured seeds all keep (docs/autonomy.md: 0 collisions, progress
+  // 0.3-2.6 pp). Reported, not asserted: the push areas (6.7-35 % max: tube-occluded bricks) and the bricks
+  // (87-99 %), which item 8 asks to keep too and which this wall does not yet.
+  const Eigen::Vector3d brick(0.10, 0.05, 0.04);
+  autonomy::SimRobotParams sp = autonomy::simWall(1, 1.0, 0.6, 3, 0, &brick);
+  sp.camera_tilt_max_deg = 27;
+  autonomy::SimRobot robot(sp);
+  autonomy::DemolitionParams dp;
+  dp.seed = 1;
+  dp.brick_size_m = brick;
+  const Run r = runLoop(robot, dp);
+  const auto& s = r.summary;
+  INFO(r.report.status << ": " << r.report.message);
+  REQUIRE(r.report.status == "done");
+  CHECK(s.collisions == 0);
+  CHECK(s.progress_error_max_pp <= 3.0);
+  int tilted = 0;
+  for (const auto& st : r.report.steps) tilted += std::abs(st.camera_tilt_deg) > 1.5 ? 1 : 0;
+  CHECK(tilted > 0);
+  WARN("1.0 x 0.6 m wall, seed 1, tilting camera: " << s.demolished_bricks << "/" << s.removable_bricks << " bricks, "
+       << s.steps << " pushes (" << tilted << " tilted), progress error max " << s.progress_error_max_pp
+       << " pp, push area error max " << s.push_area_error_max_pct << " %");
 }

@@ -322,3 +322,24 @@ TEST_CASE("candle and park poses are collision-free against the robot itself, th
     }
   }
 }
+
+TEST_CASE("the Kinect's tilt turns its optical axis up about the motor's axis under the optical centre", "[robot][kinect]") {
+  // Geometry, exactly: the pivot (pivot_below_m along the optical frame's y, which points down) does not
+  // move, the optical centre moves on a circle of that radius about it, and +tilt turns z toward -y (up).
+  const double pivot = 0.03;
+  for (const double deg : {-27.0, -5.0, 0.0, 12.0, 27.0}) {
+    const double t = deg * M_PI / 180.0;
+    const Pose T = robot::kinectTiltMotion(t, pivot);
+    INFO(deg << " deg");
+    CHECK((T * Eigen::Vector3d(0, pivot, 0) - Eigen::Vector3d(0, pivot, 0)).norm() < 1e-12);
+    const Eigen::Vector3d c = T * Eigen::Vector3d::Zero();
+    CHECK((c - Eigen::Vector3d(0, pivot, 0)).norm() == Approx(pivot).margin(1e-12));
+    const Eigen::Vector3d z = T.linear() * Eigen::Vector3d::UnitZ();
+    CHECK(z.y() == Approx(-std::sin(t)).margin(1e-12));
+    CHECK(z.z() == Approx(std::cos(t)).margin(1e-12));
+    CHECK((T.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX()).norm() < 1e-12);  // the axis itself
+  }
+  robot::YoubotParams p;
+  p.kinect_tilt_pivot_m = -0.01;
+  CHECK_THROWS_AS(p.validate(), ParameterError);
+}

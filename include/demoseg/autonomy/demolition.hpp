@@ -34,6 +34,10 @@ struct Snapshot {
   CameraIntrinsics camera;
   Pose odometry_camera = Pose::Identity();
   double time_s = 0;
+  /// The camera's tilt as its sensor reads it (the Kinect's accelerometer, up positive; 0 on a fixed mount):
+  /// the extrinsic of this snapshot is T_base_camera * robot::kinectTiltMotion(camera_tilt_rad, pivot), and
+  /// odometry_camera includes it.
+  double camera_tilt_rad = 0;
 };
 
 /// What the robot reports after executing an arm motion.
@@ -57,6 +61,11 @@ class RobotInterface {
   /// along `approach`, then back the same way to park.
   virtual ArmExecution executeArm(const std::vector<robot::JointVector>& path,
                                   const std::vector<robot::JointVector>& approach) = 0;
+  /// The camera's tilt motor (a Kinect v1's): its range either way, 0 for a fixed mount.
+  virtual double maxCameraTilt() const { return 0.0; }
+  /// Commands the tilt (rad, up positive, within maxCameraTilt()) and waits for the motor to settle; where
+  /// it ends is the next snapshot's camera_tilt_rad, not necessarily the command.
+  virtual void tiltCamera(double /*tilt_rad*/) {}
 };
 
 /// The waypoints of one executeArm() motion as a robot that follows position commands runs it: out along
@@ -146,6 +155,13 @@ struct DemolitionParams {
   /// 1.0 x 0.6 m wall one seed in six then drove the tool into a tube at the wall's end (docs/autonomy.md).
   /// Negative: off.
   double wide_view_margin_px = -1;
+  /// With a camera that tilts (RobotInterface::maxCameraTilt() > 0), a push whose region (as above) is not
+  /// this many pixels inside the view is measured with the camera tilted instead: the smallest tilt, on a
+  /// 3 deg grid, that sees it. The base does not move, so the arm's pose stays the working pose's, and the
+  /// before and after snapshots share one camera pose (the motor does not move between them). The tilted
+  /// views also feed the wall map, so the contacts they see can be checked. Negative: off. When it is on
+  /// and the camera tilts, wide_view_margin_px is not used.
+  double tilt_view_margin_px = 4;
   // Low level (item 5).
   double push_depth_m = 0.02;
   std::uint32_t planner_seed = 1;
@@ -226,6 +242,8 @@ struct StepLog {
   double measured_area_m2 = 0;
   /// The push was measured from a backed-off pose (wide_view_margin_px): its standoff, else 0.
   double measured_standoff_m = 0;
+  /// The camera's tilt (its sensor's reading, deg) for the push's before and after snapshots.
+  double camera_tilt_deg = 0;
   /// That pair was registered to itself (the reference no longer overlapped enough), not to the reference.
   bool pair_registered = false;
   /// The diff's wall plane was re-fitted to the intact face (a dead-reckoned pose; refitFacePlane): by how

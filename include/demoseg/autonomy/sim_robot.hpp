@@ -23,6 +23,13 @@ struct SimRobotParams {
   double start_distance_min_m = 1.2, start_distance_max_m = 2.0;
   double start_yaw_max_deg = 20, start_lateral_max_m = 0.3;
   double arm_check_step_rad = 0.005;  ///< joint-space spacing of the executed path's collision checks
+  // The Kinect v1's tilt motor (+-27 deg, camera_tilt_max_deg 27): imprecise (where it stops is the command
+  // plus a 1 deg sigma), its accelerometer read at rest to 0.1 deg (sigma, a few readings averaged). 0, the
+  // default: a fixed mount, as data/mockup30 and the runs of docs/autonomy.md's tables were taken with; the
+  // tilt's reading noise alone moves a run's base estimates by a millimetre, and the loop's choices with them.
+  double camera_tilt_max_deg = 0.0;
+  double camera_tilt_error_deg = 1.0;
+  double camera_tilt_reading_deg = 0.1;
   robot::YoubotParams youbot;         ///< its T_base_camera is replaced by the wall scenario's mount
 };
 
@@ -42,6 +49,9 @@ class SimRobot : public RobotInterface, public GroundTruth {
   Snapshot snapshot() override;
   Pose odometryBase() const override;
   void moveBase(double dx_m, double dz_m, double dyaw_rad) override;
+  double maxCameraTilt() const override;
+  void tiltCamera(double tilt_rad) override;
+  double trueCameraTilt() const;  ///< where the motor stopped (rad)
   ArmExecution executeArm(const std::vector<robot::JointVector>& path,
                           const std::vector<robot::JointVector>& approach) override;
 

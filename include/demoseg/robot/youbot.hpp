@@ -70,6 +70,11 @@ struct ToolParams {
 Pose kinectExtrinsic(double height_m = 0.33, double forward_m = 0.10, double target_height_m = 0.2025,
                      double standoff_m = 0.85);
 
+/// The Kinect's tilt motor turning its bar by `tilt_rad` (up positive) about a horizontal axis `pivot_below_m`
+/// under the optical centre: the camera's motion in its own optical frame (x right, y down). The camera's
+/// extrinsic at that tilt is T_base_camera * kinectTiltMotion(tilt, pivot).
+Pose kinectTiltMotion(double tilt_rad, double pivot_below_m);
+
 struct YoubotParams {
   ToolParams tool;
   JointLimits limits = urdfJointLimits();
@@ -77,6 +82,9 @@ struct YoubotParams {
   // Collision model (capsules enclosing the URDF's collision boxes; see docs/robot.md).
   Eigen::Vector3d kinect_size_m{0.28, 0.07, 0.08};  ///< Kinect body box in the camera frame (x, y, z)
   double kinect_back_m = 0.03;                       ///< body centre behind the optical centre (camera -z)
+  /// The tilt motor's axis under the optical centre (the motor sits in the Kinect's foot). The collision
+  /// model keeps the body at tilt 0: a tilt of at most 27 deg moves it by under 2 cm.
+  double kinect_tilt_pivot_m = 0.03;
   void validate() const;  ///< throws ParameterError
 };
 

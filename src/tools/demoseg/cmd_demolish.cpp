@@ -143,6 +143,8 @@ void addDemolish(CLI::App& app, Runner& run) {
     std::vector<double> brick;
     int tubes = -1, walled_in = -1, max_pushes = 0;
     double wide_view_margin = autonomy::DemolitionParams{}.wide_view_margin_px;
+    double tilt_view_margin = autonomy::DemolitionParams{}.tilt_view_margin_px;
+    double camera_tilt_max = autonomy::SimRobotParams{}.camera_tilt_max_deg;
     double tool_offset = robot::ToolParams{}.offset_m;
     bool designation = false, tubes_only = false, no_step_views = false, quiet = false, ros = false;
   };
@@ -167,6 +169,15 @@ void addDemolish(CLI::App& app, Runner& run) {
                   "measure a push from farther back when what it may take is not this many pixels inside the working view "
                   "(negative, the default: never; 4 is a good value, see docs/autonomy.md)")
       ->capture_default_str();
+  cmd->add_option("--tilt-view-margin", o->tilt_view_margin,
+                  "tilt the camera to measure a push when what it may take is not this many pixels inside the view, "
+                  "and to look at contacts out of it (negative: never; docs/autonomy.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(-1e9, 199.0));
+  cmd->add_option("--camera-tilt-max", o->camera_tilt_max,
+                  "the simulated Kinect's tilt motor range either way, deg (0, the default: a fixed mount; 27: a Kinect v1's motor, which the loop then tilts to measure and check what the working view does not see; docs/autonomy.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 45.0));
   cmd->add_option("--tool-offset", o->tool_offset,
                   "the pusher's bracket, m: the rod pushes this far below the wrist (0: a straight rod; docs/robot.md)")
       ->capture_default_str()
@@ -178,7 +189,7 @@ void addDemolish(CLI::App& app, Runner& run) {
                             "run the loop over ROS 1 on the youBot driver's topics and a camera's organized cloud (a "
                             "real youBot, or demoseg_sim_youbot); the wall is what the camera sees (docs/ros.md)");
   for (const char* opt : {"--scenario", "--wall-width", "--wall-height", "--tubes", "--walled-in", "--designation",
-                          "--tubes-only"}) {
+                          "--tubes-only", "--camera-tilt-max"}) {
     ros->excludes(cmd->get_option(opt));
   }
   cmd->callback([&run, o] {
@@ -204,6 +215,7 @@ void addDemolish(CLI::App& app, Runner& run) {
       autonomy::SimRobotParams sp = autonomy::simWall(o->seed, o->wall_width, o->wall_height, o->tubes, walled_in,
                                                       brick_opt ? &*brick_opt : nullptr);
       sp.youbot.tool.offset_m = o->tool_offset;
+      sp.camera_tilt_max_deg = o->camera_tilt_max;
       const Eigen::Vector3d brick(sp.wall.brick_width_m, sp.wall.brick_height_m, sp.wall.brick_depth_m);
       autonomy::SimRobot robot(sp);
       autonomy::DemolitionParams dp;
@@ -211,6 +223,7 @@ void addDemolish(CLI::App& app, Runner& run) {
       dp.seed = o->seed;
       dp.max_pushes = o->max_pushes;
       dp.wide_view_margin_px = o->wide_view_margin;
+      dp.tilt_view_margin_px = o->tilt_view_margin;
       autonomy::DemolitionLoop loop(robot, dp, &robot);
       prepareRunFolder(o->out);
       std::optional<autonomy::DesignationRun> designation;
