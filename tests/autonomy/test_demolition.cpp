@@ -28,6 +28,13 @@ Run runLoop(autonomy::RobotInterface& robot, const autonomy::SimRobot& truth, au
   return r;
 }
 Run runLoop(autonomy::SimRobot& robot, autonomy::DemolitionParams dp = {}) { return runLoop(robot, robot, dp); }
+// A whole run on a simulator of `sp`, with the loop's seed and masonry unit those of the simulated wall.
+Run runOn(const autonomy::SimRobotParams& sp, autonomy::DemolitionParams dp = {}) {
+  autonomy::SimRobot robot(sp);
+  dp.seed = sp.seed;
+  dp.brick_size_m = Eigen::Vector3d(sp.wall.brick_width_m, sp.wall.brick_height_m, sp.wall.brick_depth_m);
+  return runLoop(robot, dp);
+}
 
 }  // namespace
 
@@ -37,10 +44,7 @@ TEST_CASE("closed loop on the mock-up, seeds 1 and 2: no collision, aligned, pro
     INFO("seed " << seed);
     autonomy::SimRobotParams sp;
     sp.seed = seed;
-    autonomy::SimRobot robot(sp);
-    autonomy::DemolitionParams dp;
-    dp.seed = seed;
-    const Run r = runLoop(robot, dp);
+    const Run r = runOn(sp);
     const auto& s = r.summary;
     INFO(r.report.status << ": " << r.report.message);
     // The loop ends with no valid contact point left. (Until the registration's fractions left out what lies
@@ -357,11 +361,7 @@ TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progres
   const Eigen::Vector3d brick(0.10, 0.05, 0.04);
   autonomy::SimRobotParams sp = autonomy::simWall(1, 1.0, 0.6, 3, 0, &brick);
   sp.camera_tilt_max_deg = 27;
-  autonomy::SimRobot robot(sp);
-  autonomy::DemolitionParams dp;
-  dp.seed = 1;
-  dp.brick_size_m = brick;
-  const Run r = runLoop(robot, dp);
+  const Run r = runOn(sp);
   const auto& s = r.summary;
   INFO(r.report.status << ": " << r.report.message);
   REQUIRE(r.report.status == "done");
