@@ -40,6 +40,8 @@ demoseg_exit_code_test(2 "a pusher offset that is not a number (ParameterError)"
                        "demolish;--tool-offset;nan;--out;${_bad}/dm" "tool.offset_m must be in [0, 0.5) m")
 demoseg_exit_code_test(2 "a camera tilt range beyond the motor's (CLI11 check)"
                        "demolish;--camera-tilt-max;50;--out;${_bad}/dm" "--camera-tilt-max: Value 50 not in range")
+demoseg_exit_code_test(2 "a tilt view margin out of its range (CLI11 check)"
+                       "demolish;--tilt-view-margin;500;--out;${_bad}/dm" "--tilt-view-margin: Value 500 not in range")
 demoseg_exit_code_test(2 "a camera tilt range with --ros (the robot's own)"
                        "demolish;--ros;--camera-tilt-max;27;--out;${_bad}/dm" "--camera-tilt-max excludes --ros")
 demoseg_exit_code_test(3 "a missing input" "info;/nonexistent/dataset" "/nonexistent/dataset: no such file")

@@ -240,7 +240,7 @@ struct DemolitionLoop::Impl {
   mutable std::vector<std::vector<std::pair<double, double>>> zones;  // per course: designatedZones()
   mutable bool zones_valid = false;
 
-  Pose T_base_cam, T_cam_base;  // the camera mount at tilt 0
+  Pose T_base_cam;               // the camera mount at tilt 0
   double tilt_pivot_m = 0;       // the tilt motor's axis under the optical centre
   // The camera's extrinsic when a snapshot was taken: the mount, turned by the tilt its sensor read.
   Pose mount(const Snapshot& s) const { return mountAt(s.camera_tilt_rad); }
@@ -321,7 +321,6 @@ struct DemolitionLoop::Impl {
       : robot(r), p(std::move(params)), truth(t), prop(makeParams(p)) {
     p.validate();
     T_base_cam = robot.model().params().T_base_camera;
-    T_cam_base = T_base_cam.inverse();
     tilt_pivot_m = robot.model().params().kinect_tilt_pivot_m;
   }
   static PropagatorParams makeParams(const DemolitionParams& p) {
@@ -1301,6 +1300,17 @@ struct DemolitionLoop::Impl {
     }
     return std::nullopt;
   }
+  // Tilts the camera to where it sees `c`'s region and takes the snapshot there (the base does not move);
+  // false when the view as it is already sees it, or no tilt does.
+  bool lookTiltedAt(const ContactCheck& c, const Pose& T_model_base) {
+    const std::optional<double> tilt = tiltFor(c, T_model_base, last.snap.camera);
+    if (!tilt || *tilt == tilt_cmd) return false;
+    std::string ignored;
+    tiltTo(*tilt);
+    perceive(last, false, &ignored);
+    retakeIfNeeded(last, false, &ignored);
+    return true;
+  }
   bool registered(const Frame& f) const { return !f.dead_reckoned && f.result.status == FrameStatus::Ok; }
   // `after` registered to `before` directly (odometry IA + ICP on the pair, no reference): late in the task
   // the survey's reference no longer overlaps enough, but two views from the same pose differ by one push.
@@ -1530,11 +1540,7 @@ struct DemolitionLoop::Impl {
             // A contact the view as it is does not see, with a camera that tilts: look at it (the base and
             // the arm's pose stay), and check it on that view.
             if (!query && c.status == "unobserved") {
-              if (const std::optional<double> tilt = tiltFor(c, T_model_base, last.snap.camera); tilt && *tilt != tilt_cmd) {
-                std::string ignored;
-                tiltTo(*tilt);
-                perceive(last, false, &ignored);
-                retakeIfNeeded(last, false, &ignored);
+              if (lookTiltedAt(c, T_model_base)) {
                 c = t.contacts[next];
                 query = check(c, planner, T_model_base);
               }
@@ -1547,14 +1553,7 @@ struct DemolitionLoop::Impl {
           double cpu_check = threadCpuMs() - cpu0;
           // Out of the view, with a camera that tilts: tilt it to where it sees the push's region (the base
           // stays, and so does the arm's pose), and check the contact again on that view.
-          bool looked = false;
-          if (const std::optional<double> tilt = tiltFor(chosen, T_model_base, last.snap.camera); tilt && *tilt != tilt_cmd) {
-            std::string ignored;
-            tiltTo(*tilt);
-            perceive(last, false, &ignored);
-            retakeIfNeeded(last, false, &ignored);
-            looked = true;
-          }
+          bool looked = lookTiltedAt(chosen, T_model_base);
           // Out of the working view, else: the before snapshot from farther back (the last wide one if no
           // push since and it sees the region), then back to work, where the contact is checked again.
           const double along = 0.5 * (t.a0 + t.a1);

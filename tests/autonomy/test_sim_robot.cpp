@@ -114,6 +114,39 @@ TEST_CASE("an omnidirectional move without noise does what was commanded, and od
   CHECK(r.odometry().yaw == Approx(0.3 * k));
 }
 
+TEST_CASE("the simulated Kinect's tilt: its reading is where the motor stopped, its range is enforced", "[autonomy][sim]") {
+  autonomy::SimRobotParams sp;
+  sp.seed = 4;
+  {
+    autonomy::SimRobot fixed(sp);  // the default: a fixed mount
+    CHECK(fixed.maxCameraTilt() == 0.0);
+    CHECK(fixed.snapshot().camera_tilt_rad == 0.0);
+    CHECK_THROWS_AS(fixed.tiltCamera(0.1), ParameterError);
+  }
+  sp.camera_tilt_max_deg = 27;
+  autonomy::SimRobot robot(sp);
+  const double deg = M_PI / 180.0, sigma_read = sp.camera_tilt_reading_deg * deg, sigma_stop = sp.camera_tilt_error_deg * deg;
+  for (const double cmd : {10.0, -20.0, 27.0}) {
+    robot.tiltCamera(cmd * deg);
+    INFO("command " << cmd << " deg, stopped at " << robot.trueCameraTilt() / deg);
+    // Where it stopped: the command within 5 sigma of the motor's error; what the snapshot reads: that within
+    // 5 sigma of the accelerometer's noise, and its odometry pose turned by the reading.
+    CHECK(std::abs(robot.trueCameraTilt() - cmd * deg) < 5 * sigma_stop);
+    const autonomy::Snapshot s = robot.snapshot();
+    CHECK(std::abs(s.camera_tilt_rad - robot.trueCameraTilt()) < 5 * sigma_read);
+    const robot::YoubotParams& yp = robot.model().params();
+    const Pose turned = robot.odometryBase() * yp.T_base_camera * robot::kinectTiltMotion(s.camera_tilt_rad, yp.kinect_tilt_pivot_m);
+    CHECK((turned.matrix() - s.odometry_camera.matrix()).norm() < 1e-9);
+  }
+  const double stopped = robot.trueCameraTilt();
+  robot.tiltCamera(27 * deg);  // the same command: the motor does not move
+  CHECK(robot.trueCameraTilt() == stopped);
+  CHECK_THROWS_AS(robot.tiltCamera(28 * deg), ParameterError);
+  CHECK_THROWS_AS(robot.tiltCamera(std::nan("")), ParameterError);
+  sp.camera_tilt_max_deg = 95;
+  CHECK_THROWS_AS(autonomy::SimRobot(sp), ParameterError);
+}
+
 TEST_CASE("an arm path through a tube is a collision, the parked arm is free", "[autonomy][sim]") {
   autonomy::SimRobotParams sp;
   sp.seed = 2;
