@@ -248,6 +248,7 @@ struct DemolitionLoop::Impl {
   double tilt_cmd = 0;       // the tilt last commanded
   bool tilt_moved = false;   // commanded since the last snapshot: the camera moved though the base did not
   Pose T_model_base_survey = Pose::Identity();  // where the survey was taken from
+  bool surveyed = false;                         // T_model_base_survey is set: the floor is known
   // The frame the propagator started on (the survey, a re-survey). Views with the camera tilted go to a
   // second propagator started on the same frame: their poses come from the base's and the tilt's, and their
   // registrations (a view of the wall's top and the room above it, or of its foot and the floor) must not
@@ -294,6 +295,7 @@ struct DemolitionLoop::Impl {
     // not a pose to dead-reckon on (see perceive).
     bool odometry_fault = false;
     std::size_t readings = 0;  // depth pixels with a reading
+    double off_floor_m = 0, off_floor_deg = 0;  // see onFloor
   };
   Pose commanded = Pose::Identity();  // the base moves commanded since the last snapshot, composed
   // How far the pose may be off along the floor when it is dead-reckoned: the odometry's error bound summed
@@ -467,11 +469,11 @@ struct DemolitionLoop::Impl {
       f.T_model_cam = tilt_moved ? *f.T_model_base * mount(f.snap) : prev.T_model_cam;
       f.dead_reckoned = prev.dead_reckoned;
     } else if (f.result.status != FrameStatus::Lost) {
-      f.T_model_cam = T_model_ref * f.result.pose;
+      f.T_model_cam = onFloor(T_model_ref * f.result.pose, f);
       pose_margin_m = 0;
     } else {
       *why = f.result.message;
-      f.T_model_cam = prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera);
+      f.T_model_cam = onFloor(prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera), f);
       f.dead_reckoned = true;
       // Dead reckoning trusts the odometry's increment; wheel odometry that jumped (a slipping wheel, an
       // encoder fault, a bump) is told by its disagreement with what was commanded, beyond the odometry's
@@ -524,6 +526,22 @@ struct DemolitionLoop::Impl {
     return n;
   }
   Pose baseEstimate(const Frame& f) const { return f.T_model_base ? *f.T_model_base : f.T_model_cam * mount(f.snap).inverse(); }
+  // The camera pose of a frame whose base moved, with the base put back on the survey's floor (base_on_floor):
+  // in the survey base's frame (x right, y down, z forward) the base keeps x, z and its heading about y;
+  // y and the tilt about x and z are the survey's (0). Records how far off the floor the pose was.
+  Pose onFloor(const Pose& T_model_cam, Frame& f) const {
+    if (!surveyed) return T_model_cam;  // the approach: no floor yet
+    const Pose T_survey_base = T_model_base_survey.inverse() * T_model_cam * mount(f.snap).inverse();
+    const Eigen::Vector3d fwd = T_survey_base.linear().col(2);
+    const double yaw = std::atan2(fwd.x(), fwd.z());
+    Pose level = Pose::Identity();
+    level.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    level.translation() = Eigen::Vector3d(T_survey_base.translation().x(), 0.0, T_survey_base.translation().z());
+    f.off_floor_m = std::abs(T_survey_base.translation().y());
+    f.off_floor_deg = Eigen::AngleAxisd(level.linear().transpose() * T_survey_base.linear()).angle() / kDeg;
+    if (!p.base_on_floor) return T_model_cam;
+    return T_model_base_survey * level * mount(f.snap);
+  }
 
   void survey(DemolitionReport& rep) {
     Frame f;
@@ -541,6 +559,7 @@ struct DemolitionLoop::Impl {
       throw DataError("the survey's wall plane is not the one the approach aligned to");
     }
     T_model_base_survey = mount(f.snap).inverse();
+    surveyed = true;
     wf = WallFrame(plane0, T_model_base_survey);
     for (const Obstacle& o : prop.worldObstacles()) {
       if (o.type == Obstacle::Type::Cylinder) tubes.push_back(o.cylinder);
@@ -1334,7 +1353,7 @@ struct DemolitionLoop::Impl {
   // A pose found after perceive() observed the wall map with its first one: the frame is observed again
   // under a new stamp (the contact checks read only the latest stamp).
   void repose(Frame& f, const Pose& T_model_cam, bool dead_reckoned, bool observe) {
-    f.T_model_cam = T_model_cam;
+    f.T_model_cam = onFloor(T_model_cam, f);
     f.T_model_base.reset();
     f.dead_reckoned = dead_reckoned;
     f.stamp = stamps++;
@@ -1456,6 +1475,8 @@ struct DemolitionLoop::Impl {
     // are not.
     dead_reckoned_in_a_row = last.dead_reckoned ? dead_reckoned_in_a_row + 1 : 0;
     log.dead_reckoned = last.dead_reckoned;
+    log.off_floor_m = last.off_floor_m;
+    log.off_floor_deg = last.off_floor_deg;
     log.odometry_faults += last.odometry_fault ? 1 : 0;
     if (dead_reckoned_in_a_row > p.max_dead_reckoned || last.odometry_fault) {
       // Re-survey: back to the survey pose, whose view still holds the floor, the tubes and every brick left

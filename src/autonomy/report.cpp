@@ -210,6 +210,8 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"dead_reckoned", t.dead_reckoned},
                         {"retakes", t.retakes},
                         {"odometry_faults", t.odometry_faults},
+                        {"off_floor_m", t.off_floor_m},
+                        {"off_floor_deg", t.off_floor_deg},
                         {"true_error_m", t.true_error_m ? nlohmann::json(*t.true_error_m) : nlohmann::json()},
                         {"true_error_deg", t.true_error_deg ? nlohmann::json(*t.true_error_deg) : nlohmann::json()}});
   }
@@ -246,6 +248,7 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                    {"fallen", st.truth->fallen},
                    {"blocked", st.truth->blocked},
                    {"walled_in", st.truth->walled_in},
+                   {"course_hit", st.truth->course_hit},
                    {"area_m2", st.truth->removed_area_m2}};
     }
     if (st.true_progress) j["true_progress"] = *st.true_progress;

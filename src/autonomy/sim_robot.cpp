@@ -151,6 +151,13 @@ struct SimRobot::Impl {
     last.blocked = int(out.blocked.size());
     last.walled_in = int(out.walled_in.size());
     last.removed_area_m2 = out.removed_front_area_m2;
+    last.course_hit = -1;
+    for (const auto* ids : {&out.pushed, &out.blocked, &out.walled_in}) {
+      for (int id : *ids) {
+        const int c = world.bricks()[id].course;
+        if (last.course_hit < 0 || c < last.course_hit) last.course_hit = c;
+      }
+    }
     removed_area_m2 += out.removed_front_area_m2;
     tips.push_back(tip_world);
     if (out.walled_in.empty()) return "";

@@ -352,7 +352,7 @@ TEST_CASE("on a wall taller than the working view, a tilted camera or the opt-in
   }
 }
 
-TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progress within 3 pp", "[autonomy][loop]") {
+TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progress within 3 pp, every push on its course", "[autonomy][loop]") {
   // Issue 7 item 8: the wall is taller than the working view, so the pushes at its top and bottom courses
   // (and the bricks they make fall) are out of the before/after pair; with the Kinect's tilt motor the loop
   // tilts to them. Asserted: what the six measured seeds all keep (docs/autonomy.md: 0 collisions, progress
@@ -370,7 +370,27 @@ TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progres
   int tilted = 0;
   for (const auto& st : r.report.steps) tilted += std::abs(st.camera_tilt_deg) > 1.5 ? 1 : 0;
   CHECK(tilted > 0);
+  // The tool hits the course it aimed at (the simulator's truth): a contact is its course's centre, so a
+  // brick of another course means the pose was off by half a course (2.5 cm). With the registered pose free
+  // to leave the floor (DemolitionParams::base_on_floor off), most pushes of this seed's first sub-task hit
+  // the course below the one aimed at: its registration had slid 1.4 cm down the wall.
+  int off_course = 0, hits = 0;
+  for (const auto& st : r.report.steps) {
+    if (!st.truth || st.truth->course_hit < 0) continue;
+    ++hits;
+    const int aimed = int(std::floor(st.contact.height_m / brick.y()));
+    if (st.truth->course_hit != aimed) {
+      ++off_course;
+      UNSCOPED_INFO("push " << st.step << " aimed at course " << aimed << " (" << st.contact.height_m << " m), hit course "
+                            << st.truth->course_hit);
+    }
+  }
+  CHECK(hits > 50);
+  CHECK(off_course == 0);
+  double off_floor_max = 0;
+  for (const auto& t : r.report.subtasks) off_floor_max = std::max(off_floor_max, t.off_floor_m);
   WARN("1.0 x 0.6 m wall, seed 1, tilting camera: " << s.demolished_bricks << "/" << s.removable_bricks << " bricks, "
        << s.steps << " pushes (" << tilted << " tilted), progress error max " << s.progress_error_max_pp
-       << " pp, push area error max " << s.push_area_error_max_pct << " %");
+       << " pp, push area error max " << s.push_area_error_max_pct << " %; registration off the floor by up to "
+       << 1e3 * off_floor_max << " mm (removed)");
 }

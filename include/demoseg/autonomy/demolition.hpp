@@ -77,6 +77,10 @@ std::vector<robot::JointVector> armRoundTrip(const std::vector<robot::JointVecto
 struct PushTruth {
   int pushed = 0, fallen = 0, blocked = 0;
   int walled_in = 0;  ///< bricks with a walled-in tube behind them that the tool hit (a collision)
+  /// The lowest course (0 at the floor) of the bricks the tool hit, pushed or held; -1 when it hit none.
+  /// A contact aims at its course's centre, so another course means the pose put the tool off by half a
+  /// course or more.
+  int course_hit = -1;
   double removed_area_m2 = 0;
 };
 class GroundTruth {
@@ -172,6 +176,13 @@ struct DemolitionParams {
   /// to the survey is lost (late in the task most of the wall a working pose sees is gone); one more stops the
   /// loop with status "lost".
   int max_dead_reckoned = 2;
+  /// The base drives on the floor the survey stood on: a registered pose keeps its position along the floor
+  /// and its heading, and takes its height, pitch and roll from the survey's base. Registration to a wall
+  /// and a floor leaves the slide along the wall's vertical to the bricks' joints, and it slid by up to
+  /// 4.6 cm (1.0 x 0.6 m wall): the tool then hit a course low. Off for a base that can pitch (rubble under
+  /// a wheel), where registration's full pose is the better guess. SubtaskLog::off_floor_* say how far each
+  /// relocation's registration was from the floor.
+  bool base_on_floor = true;
   /// A relocation is dead-reckoned only on odometry that agrees with the commanded move within this much
   /// plus this fraction of the path (a turn counting 0.3 m per rad): the youBot's wheel odometry drifts by
   /// 1-3 % of the path; more is a fault (a jump, a slipping wheel), and the loop re-surveys instead.
@@ -265,6 +276,9 @@ struct SubtaskLog {
   Eigen::Vector3d base_target = Eigen::Vector3d::Zero();  ///< (along, standoff, yaw) in the wall frame
   double reached_error_m = 0, reached_error_deg = 0;      ///< measured by registration after relocating
   bool dead_reckoned = false;                             ///< registration was lost: the pose is odometry's
+  /// The relocation's registered base off the survey's floor (DemolitionParams::base_on_floor): height,
+  /// and tilt (pitch and roll); removed from the pose when base_on_floor is set.
+  double off_floor_m = 0, off_floor_deg = 0;
   int retakes = 0;                                        ///< degraded snapshots taken again (all attempts)
   /// Relocation snapshots that did not register and whose odometry disagreed with the commanded move
   /// (DemolitionParams::odometry_tolerance_m): each sent the robot to re-survey instead of dead-reckoning.

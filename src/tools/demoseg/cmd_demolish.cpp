@@ -144,6 +144,7 @@ void addDemolish(CLI::App& app, Runner& run) {
     int tubes = -1, walled_in = -1, max_pushes = 0;
     double wide_view_margin = autonomy::DemolitionParams{}.wide_view_margin_px;
     double tilt_view_margin = autonomy::DemolitionParams{}.tilt_view_margin_px;
+    bool free_base = false;
     double camera_tilt_max = autonomy::SimRobotParams{}.camera_tilt_max_deg;
     double tool_offset = robot::ToolParams{}.offset_m;
     bool designation = false, tubes_only = false, no_step_views = false, quiet = false, ros = false;
@@ -165,6 +166,9 @@ void addDemolish(CLI::App& app, Runner& run) {
   cmd->add_flag("--tubes-only", o->tubes_only, "with --designation: designate the walled-in tubes, no no-go region");
   cmd->add_flag("--no-step-views", o->no_step_views, "skip the per-step augmented PNGs and 3D scenes (steps/step_NNN.{png,pcd,json})");
   cmd->add_flag("--quiet", o->quiet, "print only the summary line");
+  cmd->add_flag("--free-base-pose", o->free_base,
+                "take each registered base pose as registration gives it (6 DOF) instead of on the survey's floor "
+                "(for a base that pitches, e.g. on rubble; docs/autonomy.md)");
   cmd->add_option("--wide-view-margin", o->wide_view_margin,
                   "measure a push from farther back when what it may take is not this many pixels inside the working view "
                   "(negative, the default: never; 4 is a good value, see docs/autonomy.md)")
@@ -224,6 +228,7 @@ void addDemolish(CLI::App& app, Runner& run) {
       dp.max_pushes = o->max_pushes;
       dp.wide_view_margin_px = o->wide_view_margin;
       dp.tilt_view_margin_px = o->tilt_view_margin;
+      dp.base_on_floor = !o->free_base;
       autonomy::DemolitionLoop loop(robot, dp, &robot);
       prepareRunFolder(o->out);
       std::optional<autonomy::DesignationRun> designation;
