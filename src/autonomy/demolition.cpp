@@ -92,12 +92,19 @@ class WallMap {
   };
   void observe(const WallFrame& wf, const DepthImage& d, const CameraIntrinsics& c, const Pose& T_model_cam,
                double band, int stamp, int step = 2) {
+    const Eigen::Vector3d o = T_model_cam.translation();
+    const double fo = wf.front(o);
     for (int v = 0; v < d.height; v += step) {
       for (int u = 0; u < d.width; u += step) {
         if (d.at(u, v) == 0) continue;
-        const Eigen::Vector3d p = T_model_cam * pixelPoint(d, c, u, v);
+        Eigen::Vector3d p = T_model_cam * pixelPoint(d, c, u, v);
         const double f = wf.front(p);
         if (f > band) continue;  // in front of the wall: an obstacle hides the cell, nothing is learnt
+        // A reading behind the wall says where its ray went through the wall plane, not where it ended: the
+        // room behind a hole is metres back, and its own height is the hole's plus the ray's rise (20 cm
+        // over half a metre for a camera looking up at the top courses), which marked standing bricks above
+        // a hole as gone.
+        if (f < -band && fo > 0) p = o + (p - o) * (fo / (fo - f));
         Cell* cell = at(wf.along(p), wf.height(p));
         if (!cell) continue;
         if (cell->stamp != stamp) *cell = Cell{stamp, 0, 0};
@@ -308,6 +315,7 @@ struct DemolitionLoop::Impl {
   Pose T_model_ref = Pose::Identity();  // the propagator's reference frame (the survey, or a re-survey) in the model
   int resurveys = 0;
   Frame last;
+  std::optional<Frame> last_registered;  // the latest frame registered to the reference (resurvey's fallback)
   int stamps = 0;
   std::vector<std::pair<double, double>> failed;  // (along, height) of contacts whose push removed nothing
   std::vector<std::pair<double, double>> plan_failed;  // contacts the planner found no path to
@@ -471,6 +479,7 @@ struct DemolitionLoop::Impl {
     } else if (f.result.status != FrameStatus::Lost) {
       f.T_model_cam = onFloor(T_model_ref * f.result.pose, f);
       pose_margin_m = 0;
+      if (f.result.status == FrameStatus::Ok) last_registered = f;
     } else {
       *why = f.result.message;
       f.T_model_cam = onFloor(prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera), f);
@@ -609,6 +618,11 @@ struct DemolitionLoop::Impl {
       for (const Cylinder& t : tubes) {
         const Eigen::Vector3d h = 0.5 * t.length * t.direction.normalized();
         if (distanceToSegment(x, t.point - h, t.point + h) < t.radius + 0.04) return true;
+      }
+      // Obstacles no cylinder explains hide the wall as a tube does (seed 5 of the 1.0 x 0.6 m wall: two of
+      // its three tubes unfitted, and the survey's area 5.7 % short without them).
+      for (const robot::Capsule& k : unexplained) {
+        if (distanceToSegment(x, k.a, k.b) < k.radius + 0.04) return true;
       }
       return false;
     };
@@ -910,11 +924,17 @@ struct DemolitionLoop::Impl {
   }
 
 
-  // What the latest snapshot says about the wall at a contact: "unobserved", "demolished", or null (intact).
+  // What the latest snapshot says about the wall at a contact: "unobserved", "demolished", "gap" (a hole the
+  // survey saw too), or null (intact).
   const char* observedStatus(const ContactCheck& c) const {
     const auto [w, h] = map.counts(c.along_m, c.height_m, p.check_radius_m, last.stamp);
     if (w + h < p.min_observed_points) return "unobserved";
-    if (double(w) < p.intact_fraction * double(w + h)) return "demolished";
+    if (double(w) < p.intact_fraction * double(w + h)) {
+      // A hole the survey saw too is no brick that came down: the gap a running bond leaves at a course's end.
+      const auto [sw, sh] = survey_map.counts(c.along_m, c.height_m, p.check_radius_m, -1);
+      if (sw + sh >= p.min_observed_points && double(sw) < p.intact_fraction * double(sw + sh)) return "gap";
+      return "demolished";
+    }
     return nullptr;
   }
 
@@ -1338,7 +1358,8 @@ struct DemolitionLoop::Impl {
     PropagatorParams pp = variantParams("odom-naive-nofeedback");
     pp.setSeed(p.seed);
     Propagator pair(pp);
-    const double range = wf.front(before.T_model_cam.translation()) + 0.5;
+    const double range =
+        std::max(wf.front(before.T_model_cam.translation()), wf.front(after.T_model_cam.translation())) + 0.5;
     try {
       pair.process(cropped(before.snap.depth, range, before.snap.camera.depth_scale), before.snap.camera,
                    before.snap.odometry_camera, before.snap.time_s);
@@ -1420,7 +1441,7 @@ struct DemolitionLoop::Impl {
 
   // ---- the loop ----------------------------------------------------------------------------------------
   // `retakes` counts the degraded views it looked at again (the sub-task's log that needed it).
-  bool resurvey(std::string* why, int* retakes) {
+  bool resurvey(std::string* why, int* retakes, bool* chained) {
     if (resurveys >= p.max_resurveys) return false;
     ++resurveys;
     for (int it = 0; it < 2; ++it) {
@@ -1429,6 +1450,16 @@ struct DemolitionLoop::Impl {
       perceive(last, true, why);
       // The re-survey's last frame becomes the reference for every later one: never a degraded one.
       *retakes += retakeIfNeeded(last, true, why);
+    }
+    // Late in the task the reference no longer holds enough of what stands (mock-up seed 10: 17 % inliers
+    // with 63 % of the wall gone): register the re-survey to the last frame that did register instead. That
+    // view saw the wall as it stands but for the pushes since, and its pose is the reference's, so one link
+    // of chaining, not a drift.
+    if (last.dead_reckoned && !last.odometry_fault && last_registered && last.result.status != FrameStatus::Degraded) {
+      if (const std::optional<Pose> T = pairPose(*last_registered, last)) {
+        repose(last, last_registered->T_model_cam * *T, false, true);
+        *chained = true;
+      }
     }
     if (last.result.status == FrameStatus::Degraded) {
       *why = "re-survey " + std::to_string(resurveys) + " stayed degraded: " + last.result.message;
@@ -1481,7 +1512,7 @@ struct DemolitionLoop::Impl {
     if (dead_reckoned_in_a_row > p.max_dead_reckoned || last.odometry_fault) {
       // Re-survey: back to the survey pose, whose view still holds the floor, the tubes and every brick left
       // standing; if that registers, it becomes the new reference, and the relocation is tried again.
-      if (!resurvey(why, &log.retakes)) return false;
+      if (!resurvey(why, &log.retakes, &log.resurvey_chained)) return false;
       dead_reckoned_in_a_row = 0;
       return relocate(t, log, why);
     }

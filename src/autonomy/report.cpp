@@ -212,6 +212,7 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"odometry_faults", t.odometry_faults},
                         {"off_floor_m", t.off_floor_m},
                         {"off_floor_deg", t.off_floor_deg},
+                        {"resurvey_chained", t.resurvey_chained},
                         {"true_error_m", t.true_error_m ? nlohmann::json(*t.true_error_m) : nlohmann::json()},
                         {"true_error_deg", t.true_error_deg ? nlohmann::json(*t.true_error_deg) : nlohmann::json()}});
   }

@@ -356,8 +356,8 @@ TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progres
   // Issue 7 item 8: the wall is taller than the working view, so the pushes at its top and bottom courses
   // (and the bricks they make fall) are out of the before/after pair; with the Kinect's tilt motor the loop
   // tilts to them. Asserted: what the six measured seeds all keep (docs/autonomy.md: 0 collisions, progress
-  // 0.3-2.6 pp). Reported, not asserted: the push areas (6.7-35 % max: tube-occluded bricks) and the bricks
-  // (87-99 %), which item 8 asks to keep too and which this wall does not yet.
+  // 0.26-0.71 pp, push areas within 7.1-8.1 %). Reported, not asserted: the bricks (91.5-98 %), which item 8
+  // asks to keep at 95 % too and which three of the six seeds do not.
   const Eigen::Vector3d brick(0.10, 0.05, 0.04);
   autonomy::SimRobotParams sp = autonomy::simWall(1, 1.0, 0.6, 3, 0, &brick);
   sp.camera_tilt_max_deg = 27;
@@ -367,6 +367,7 @@ TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progres
   REQUIRE(r.report.status == "done");
   CHECK(s.collisions == 0);
   CHECK(s.progress_error_max_pp <= 3.0);
+  CHECK(s.push_area_error_max_pct <= 10.0);
   int tilted = 0;
   for (const auto& st : r.report.steps) tilted += std::abs(st.camera_tilt_deg) > 1.5 ? 1 : 0;
   CHECK(tilted > 0);
@@ -393,4 +394,26 @@ TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progres
        << s.steps << " pushes (" << tilted << " tilted), progress error max " << s.progress_error_max_pp
        << " pp, push area error max " << s.push_area_error_max_pct << " %; registration off the floor by up to "
        << 1e3 * off_floor_max << " mm (removed)");
+}
+
+TEST_CASE("late in the task a re-survey the reference no longer registers is registered to the last frame that did",
+          "[autonomy][loop]") {
+  // Mock-up seed 10 takes its last bricks dead-reckoned and re-surveys with 63 % of the wall gone: the survey's
+  // reference then holds 17 % of the view's samples (the gate is 20 %), and the run ended lost. Registered to
+  // the last frame that registered (one link from the reference), the re-survey becomes the new reference.
+  // Asserted: the run ends done, and the relocations after it keep the mock-up's 1 cm and 1 deg (ground truth),
+  // so the chained reference is right, not merely accepted. This seed is the case that needs the fallback; a
+  // change that makes it register without one must move the test to a seed that still does.
+  autonomy::SimRobotParams sp;
+  sp.seed = 10;
+  const Run r = runOn(sp);
+  INFO(r.report.status << ": " << r.report.message);
+  int chained = 0;
+  for (const auto& t : r.report.subtasks) chained += t.resurvey_chained ? 1 : 0;
+  CHECK(chained >= 1);
+  REQUIRE(r.report.status == "done");
+  CHECK(r.summary.collisions == 0);
+  CHECK(r.summary.relocate_true_error_max_m <= 0.01);
+  CHECK(r.summary.relocate_true_error_max_deg <= 1.0);
+  CHECK(r.summary.demolished_bricks == r.summary.removable_bricks);
 }

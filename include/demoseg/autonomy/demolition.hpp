@@ -203,8 +203,9 @@ struct DemolitionParams {
 struct ContactCheck {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< model frame (frame-0 camera)
   double height_m = 0, along_m = 0;                 ///< above the floor, along the wall
-  /// "ok", "demolished", "unobserved", "obstacle", "designated" (the tool would enter a brick a designated
-  /// primitive may lie behind), "unreachable", "failed_before", "no_path_before"
+  /// "ok", "demolished", "gap" (no wall there at the survey either: a running bond's end), "unobserved",
+  /// "obstacle", "designated" (the tool would enter a brick a designated primitive may lie behind),
+  /// "unreachable", "failed_before", "no_path_before"
   std::string status;
   double tilt_deg = 0;
 };
@@ -283,6 +284,8 @@ struct SubtaskLog {
   /// Relocation snapshots that did not register and whose odometry disagreed with the commanded move
   /// (DemolitionParams::odometry_tolerance_m): each sent the robot to re-survey instead of dead-reckoning.
   int odometry_faults = 0;
+  /// A re-survey that did not register to the reference and was registered to the last frame that had.
+  bool resurvey_chained = false;
   std::optional<double> true_error_m, true_error_deg;     ///< ground truth
 };
 
