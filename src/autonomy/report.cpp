@@ -161,6 +161,7 @@ DemolitionSummary summarize(const DemolitionReport& r, const GroundTruth* truth)
   if (truth) {
     s.removable_bricks = truth->removableBricks();
     s.demolished_bricks = truth->demolishedBricks();
+    s.standing_removable = truth->standingRemovable();
     s.demolished_fraction = s.removable_bricks > 0 ? double(s.demolished_bricks) / s.removable_bricks : 0.0;
     s.true_progress = truth->trueProgress();
     s.collisions = truth->collisions();
@@ -261,6 +262,8 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
   writeText("log.json", log.dump(1) + "\n");
   // summary.json: the figures of the issue.
   const auto opt = [](double v) { return v < 0 ? nlohmann::json() : nlohmann::json(v); };
+  nlohmann::json standing = nlohmann::json::array();
+  for (const auto& [course, along] : s.standing_removable) standing.push_back({{"course", course}, {"along_m", along}});
   nlohmann::json sum = {{"status", s.status},
                         {"message", s.message},
                         {"collisions", s.collisions},
@@ -268,6 +271,7 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"removable_bricks", s.removable_bricks < 0 ? nlohmann::json() : nlohmann::json(s.removable_bricks)},
                         {"demolished_bricks", s.demolished_bricks < 0 ? nlohmann::json() : nlohmann::json(s.demolished_bricks)},
                         {"demolished_fraction", s.demolished_fraction},
+                        {"standing_removable", standing},
                         {"progress", s.progress},
                         {"true_progress", opt(s.true_progress)},
                         {"progress_error_max_pp", opt(s.progress_error_max_pp)},
@@ -320,6 +324,13 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
   if (s.removable_bricks >= 0) {
     md += "| bricks demolished / removable | " + std::to_string(s.demolished_bricks) + " / " +
           std::to_string(s.removable_bricks) + " (" + fmt(100 * s.demolished_fraction, 1) + " %) | >= 95 % |\n";
+    if (!s.standing_removable.empty()) {
+      std::string left;
+      for (const auto& [course, along] : s.standing_removable) {
+        left += (left.empty() ? "" : ", ") + std::string("course ") + std::to_string(course) + " at " + fmt(along, 2) + " m";
+      }
+      md += "| removable bricks left (ground truth) | " + left + " |  |\n";
+    }
   }
   if (s.progress_error_max_pp >= 0) md += "| progress error, max | " + fmt(s.progress_error_max_pp) + " pp | <= 3 pp |\n";
   if (s.push_area_error_max_pct >= 0) {

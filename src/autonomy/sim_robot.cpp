@@ -430,6 +430,14 @@ int SimRobot::removableBricks() const {
   return n;
 }
 
+std::vector<std::pair<int, double>> SimRobot::standingRemovable() const {
+  std::vector<std::pair<int, double>> out;
+  for (const sim::Brick& b : impl_->world.bricks()) {
+    if (!(b.fixed_by_tube || b.walled_in >= 0) && b.removed_at_frame < 0) out.emplace_back(b.course, b.centre().x());
+  }
+  return out;
+}
+
 int SimRobot::demolishedBricks() const {
   int n = 0;
   for (const sim::Brick& b : impl_->world.bricks()) n += b.removed_at_frame >= 0 ? 1 : 0;

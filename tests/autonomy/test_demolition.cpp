@@ -390,6 +390,9 @@ TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progres
   CHECK(off_course == 0);
   double off_floor_max = 0;
   for (const auto& t : r.report.subtasks) off_floor_max = std::max(off_floor_max, t.off_floor_m);
+  // What the run left is listed, brick by brick (the top courses, 0.50-0.60 m, on the measured seeds).
+  CHECK(int(s.standing_removable.size()) == s.removable_bricks - s.demolished_bricks);
+  for (const auto& [course, along] : s.standing_removable) UNSCOPED_INFO("left standing: course " << course << " at " << along << " m");
   WARN("1.0 x 0.6 m wall, seed 1, tilting camera: " << s.demolished_bricks << "/" << s.removable_bricks << " bricks, "
        << s.steps << " pushes (" << tilted << " tilted), progress error max " << s.progress_error_max_pp
        << " pp, push area error max " << s.push_area_error_max_pct << " %; registration off the floor by up to "

@@ -92,6 +92,8 @@ class GroundTruth {
   virtual Plane trueWallPlane() const = 0;         ///< world frame, normal toward the robot
   virtual int removableBricks() const = 0;         ///< not held by a tube
   virtual int demolishedBricks() const = 0;
+  /// The removable bricks still standing, each as (course, centre along the wall in m): what a run left.
+  virtual std::vector<std::pair<int, double>> standingRemovable() const { return {}; }
   virtual int collisions() const = 0;
   /// Pushes that hit a brick with a walled-in tube behind it (issue 8; counted in collisions() too).
   virtual int walledInPushes() const { return 0; }

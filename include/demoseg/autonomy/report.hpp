@@ -12,6 +12,7 @@ struct DemolitionSummary {
   int collisions = 0;
   int walled_in_pushes = -1;             ///< pushes into a walled-in tube (issue 8), -1 without ground truth
   int removable_bricks = -1, demolished_bricks = -1;  ///< -1 without ground truth
+  std::vector<std::pair<int, double>> standing_removable;  ///< GroundTruth::standingRemovable at the end
   double demolished_fraction = 0;        ///< demolished / removable
   double progress = 0, true_progress = -1;
   double progress_error_max_pp = -1;     ///< over every step, |estimated - true| in percentage points

@@ -60,6 +60,7 @@ class SimRobot : public RobotInterface, public GroundTruth {
   Pose trueBase() const override;
   Plane trueWallPlane() const override;
   int removableBricks() const override;
+  std::vector<std::pair<int, double>> standingRemovable() const override;
   int demolishedBricks() const override;
   int collisions() const override;
   int walledInPushes() const override;
