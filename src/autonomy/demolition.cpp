@@ -64,6 +64,10 @@ struct WallFrame {
   double along(const Eigen::Vector3d& p) const { return (p - o).dot(e); }
   double height(const Eigen::Vector3d& p) const { return (p - o).dot(u); }
   double front(const Eigen::Vector3d& p) const { return (p - o).dot(n); }
+  /// Where the ray from `eye` (in front of the face) to `q` (behind it) crosses the wall plane.
+  Eigen::Vector3d crossing(const Eigen::Vector3d& eye, const Eigen::Vector3d& q) const {
+    return eye + (q - eye) * (front(eye) / (front(eye) - front(q)));
+  }
   /// Base pose standing `standoff` in front of the wall at `along`, facing it.
   Pose basePose(double along, double standoff) const {
     Pose T = Pose::Identity();
@@ -92,8 +96,8 @@ class WallMap {
   };
   void observe(const WallFrame& wf, const DepthImage& d, const CameraIntrinsics& c, const Pose& T_model_cam,
                double band, int stamp, int step = 2) {
-    const Eigen::Vector3d o = T_model_cam.translation();
-    const double fo = wf.front(o);
+    const Eigen::Vector3d eye = T_model_cam.translation();
+    const bool in_front = wf.front(eye) > 0;
     for (int v = 0; v < d.height; v += step) {
       for (int u = 0; u < d.width; u += step) {
         if (d.at(u, v) == 0) continue;
@@ -104,7 +108,7 @@ class WallMap {
         // room behind a hole is metres back, and its own height is the hole's plus the ray's rise (20 cm
         // over half a metre for a camera looking up at the top courses), which marked standing bricks above
         // a hole as gone.
-        if (f < -band && fo > 0) p = o + (p - o) * (fo / (fo - f));
+        if (f < -band && in_front) p = wf.crossing(eye, p);
         Cell* cell = at(wf.along(p), wf.height(p));
         if (!cell) continue;
         if (cell->stamp != stamp) *cell = Cell{stamp, 0, 0};
@@ -302,7 +306,7 @@ struct DemolitionLoop::Impl {
     // not a pose to dead-reckon on (see perceive).
     bool odometry_fault = false;
     std::size_t readings = 0;  // depth pixels with a reading
-    double off_floor_m = 0, off_floor_deg = 0;  // see onFloor
+    double off_floor_m = 0, off_floor_deg = 0;  // see setMovedPose
   };
   Pose commanded = Pose::Identity();  // the base moves commanded since the last snapshot, composed
   // How far the pose may be off along the floor when it is dead-reckoned: the odometry's error bound summed
@@ -477,12 +481,12 @@ struct DemolitionLoop::Impl {
       f.T_model_cam = tilt_moved ? *f.T_model_base * mount(f.snap) : prev.T_model_cam;
       f.dead_reckoned = prev.dead_reckoned;
     } else if (f.result.status != FrameStatus::Lost) {
-      f.T_model_cam = onFloor(T_model_ref * f.result.pose, f);
+      setMovedPose(f, T_model_ref * f.result.pose);
       pose_margin_m = 0;
       if (f.result.status == FrameStatus::Ok) last_registered = f;
     } else {
       *why = f.result.message;
-      f.T_model_cam = onFloor(prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera), f);
+      setMovedPose(f, prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera));
       f.dead_reckoned = true;
       // Dead reckoning trusts the odometry's increment; wheel odometry that jumped (a slipping wheel, an
       // encoder fault, a bump) is told by its disagreement with what was commanded, beyond the odometry's
@@ -535,11 +539,12 @@ struct DemolitionLoop::Impl {
     return n;
   }
   Pose baseEstimate(const Frame& f) const { return f.T_model_base ? *f.T_model_base : f.T_model_cam * mount(f.snap).inverse(); }
-  // The camera pose of a frame whose base moved, with the base put back on the survey's floor (base_on_floor):
-  // in the survey base's frame (x right, y down, z forward) the base keeps x, z and its heading about y;
-  // y and the tilt about x and z are the survey's (0). Records how far off the floor the pose was.
-  Pose onFloor(const Pose& T_model_cam, Frame& f) const {
-    if (!surveyed) return T_model_cam;  // the approach: no floor yet
+  // Sets the camera pose of a frame whose base moved, with the base put back on the survey's floor
+  // (base_on_floor): in the survey base's frame (x right, y down, z forward) the base keeps x, z and its
+  // heading about y; y and the tilt about x and z are the survey's (0). Records how far off the floor it was.
+  void setMovedPose(Frame& f, const Pose& T_model_cam) const {
+    f.T_model_cam = T_model_cam;
+    if (!surveyed) return;  // the approach: no floor yet
     const Pose T_survey_base = T_model_base_survey.inverse() * T_model_cam * mount(f.snap).inverse();
     const Eigen::Vector3d fwd = T_survey_base.linear().col(2);
     const double yaw = std::atan2(fwd.x(), fwd.z());
@@ -548,8 +553,7 @@ struct DemolitionLoop::Impl {
     level.translation() = Eigen::Vector3d(T_survey_base.translation().x(), 0.0, T_survey_base.translation().z());
     f.off_floor_m = std::abs(T_survey_base.translation().y());
     f.off_floor_deg = Eigen::AngleAxisd(level.linear().transpose() * T_survey_base.linear()).angle() / kDeg;
-    if (!p.base_on_floor) return T_model_cam;
-    return T_model_base_survey * level * mount(f.snap);
+    if (p.base_on_floor) f.T_model_cam = T_model_base_survey * level * mount(f.snap);
   }
 
   void survey(DemolitionReport& rep) {
@@ -1094,8 +1098,7 @@ struct DemolitionLoop::Impl {
   // inside a region a push removed.
   bool seenThroughDemolished(const Frame& f, const Eigen::Vector3d& q) const {
     if (wf.front(q) >= -p.wall_band_m) return false;
-    const Eigen::Vector3d C = f.T_model_cam.translation();
-    const Eigen::Vector3d x = C + (q - C) * (wf.front(C) / (wf.front(C) - wf.front(q)));
+    const Eigen::Vector3d x = wf.crossing(f.T_model_cam.translation(), q);
     const WallMap::Cell* was = survey_map.at(wf.along(x), wf.height(x));
     return was && was->stamp >= 0 && was->wall > was->hole;
   }
@@ -1374,7 +1377,7 @@ struct DemolitionLoop::Impl {
   // A pose found after perceive() observed the wall map with its first one: the frame is observed again
   // under a new stamp (the contact checks read only the latest stamp).
   void repose(Frame& f, const Pose& T_model_cam, bool dead_reckoned, bool observe) {
-    f.T_model_cam = onFloor(T_model_cam, f);
+    setMovedPose(f, T_model_cam);
     f.T_model_base.reset();
     f.dead_reckoned = dead_reckoned;
     f.stamp = stamps++;

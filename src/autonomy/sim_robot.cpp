@@ -152,7 +152,7 @@ struct SimRobot::Impl {
     last.walled_in = int(out.walled_in.size());
     last.removed_area_m2 = out.removed_front_area_m2;
     last.course_hit = -1;
-    for (const auto* ids : {&out.pushed, &out.blocked, &out.walled_in}) {
+    for (const auto* ids : {&out.pushed, &out.blocked}) {  // blocked holds the walled-in ones too
       for (int id : *ids) {
         const int c = world.bricks()[id].course;
         if (last.course_hit < 0 || c < last.course_hit) last.course_hit = c;
@@ -426,14 +426,14 @@ Plane SimRobot::trueWallPlane() const { return impl_->world.truePlane(); }
 
 int SimRobot::removableBricks() const {
   int n = 0;
-  for (const sim::Brick& b : impl_->world.bricks()) n += b.fixed_by_tube || b.walled_in >= 0 ? 0 : 1;
+  for (const sim::Brick& b : impl_->world.bricks()) n += b.held() ? 0 : 1;
   return n;
 }
 
 std::vector<std::pair<int, double>> SimRobot::standingRemovable() const {
   std::vector<std::pair<int, double>> out;
   for (const sim::Brick& b : impl_->world.bricks()) {
-    if (!(b.fixed_by_tube || b.walled_in >= 0) && b.removed_at_frame < 0) out.emplace_back(b.course, b.centre().x());
+    if (!b.held() && b.removed_at_frame < 0) out.emplace_back(b.course, b.centre().x());
   }
   return out;
 }

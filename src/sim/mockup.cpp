@@ -203,7 +203,7 @@ RobotParams MockupScenario::robotParams() const {
 
 bool MockupScenario::supported(int id, int ignoring) const {
   const Brick& b = bricks_[id];
-  if (b.course == 0 || b.fixed_by_tube || b.walled_in >= 0) return true;
+  if (b.course == 0 || b.held()) return true;
   for (const Brick& s : bricks_) {
     if (s.course != b.course - 1 || s.id == ignoring || !present(s.id)) continue;
     if (overlap(s.min.x(), s.max.x(), b.min.x(), b.max.x()) > kContact_m) return true;
@@ -213,7 +213,7 @@ bool MockupScenario::supported(int id, int ignoring) const {
 
 bool MockupScenario::removable(int id, const BasePose& base) const {
   const Brick& b = bricks_[id];
-  if (!present(id) || b.fixed_by_tube || b.walled_in >= 0) return false;
+  if (!present(id) || b.held()) return false;
   if (std::abs(b.centre().x() - base.x) > params_.reach_m) return false;
   // The wooden bricks stay put when a neighbour is pushed out (friction), but one with nothing left under
   // it would fall: such pushes are not planned.
@@ -315,7 +315,7 @@ PushOutcome MockupScenario::push(const Eigen::Vector3d& tip, double tool_radius_
     const Brick& b = bricks_[id];
     if (tip.z() < b.min.z() + min_penetration_m || tip.z() > b.max.z() + tool_radius_m) continue;
     // A walled-in tube holds its bricks as clamps do, and the tool that pushes one hits the tube.
-    (b.fixed_by_tube || b.walled_in >= 0 ? out.blocked : out.pushed).push_back(b.id);
+    (b.held() ? out.blocked : out.pushed).push_back(b.id);
     if (b.walled_in >= 0) out.walled_in.push_back(b.id);
   }
   for (int id : out.pushed) bricks_[id].removed_at_frame = frame;

@@ -181,7 +181,7 @@ struct DemolitionParams {
   /// The base drives on the floor the survey stood on: a registered pose keeps its position along the floor
   /// and its heading, and takes its height, pitch and roll from the survey's base. Registration to a wall
   /// and a floor leaves the slide along the wall's vertical to the bricks' joints, and it slid by up to
-  /// 4.6 cm (1.0 x 0.6 m wall): the tool then hit a course low. Off for a base that can pitch (rubble under
+  /// 36 mm (1.0 x 0.6 m wall, seed 5): the tool then hit a course low. Off for a base that can pitch (rubble under
   /// a wheel), where registration's full pose is the better guess. SubtaskLog::off_floor_* say how far each
   /// relocation's registration was from the floor.
   bool base_on_floor = true;

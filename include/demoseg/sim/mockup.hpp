@@ -16,6 +16,8 @@ struct Brick {
   int removed_at_frame = -1;   ///< first frame in which it is gone, -1 if never
   Colour albedo{196, 148, 96};
   Eigen::Vector3d centre() const { return 0.5 * (min + max); }
+  /// Held in place (a tube's clamps or a walled-in tube): a push does not move it.
+  bool held() const { return fixed_by_tube || walled_in >= 0; }
 };
 
 struct MockupParams {
