@@ -223,6 +223,9 @@ void DemolitionParams::validate() const {
   for (double s : standoffs_m) {
     if (!(s > 0.3)) fail("each standoff must be > 0.3 m");
   }
+  for (double s : close_standoffs_m) {
+    if (!(s > 0.3)) fail("each close standoff must be > 0.3 m");
+  }
   if (approach_tilts_deg.empty()) fail("approach_tilts_deg must not be empty");
   if (!(check_radius_m > 0 && intact_fraction > 0 && intact_fraction <= 1 && wall_band_m > 0)) fail("contact check parameters out of range");
   if (!(push_depth_m > 0 && push_depth_m < 0.2)) fail("push_depth_m must be in (0, 0.2)");
@@ -466,7 +469,9 @@ struct DemolitionLoop::Impl {
   // registered frame (flagged), at most max_dead_reckoned times in a row.
   // `observe`: write the frame into the wall map. A wide view (wideStandoff) does not: the contact checks
   // read what the working poses saw, under their poses, and a wide view's pose may come from a pair.
-  void perceive(Frame& f, bool moved, std::string* why, bool observe = true) {
+  // `by_odometry`: a planned short move from a registered pose (closeIn): the pose comes from odometry
+  // whatever registration says, and counts as registered if the pose it started from was.
+  void perceive(Frame& f, bool moved, std::string* why, bool observe = true, bool by_odometry = false) {
     const Frame prev = f;
     f.snap = robot.snapshot();
     f.T_model_base.reset();
@@ -480,14 +485,14 @@ struct DemolitionLoop::Impl {
       f.T_model_base = baseEstimate(prev);
       f.T_model_cam = tilt_moved ? *f.T_model_base * mount(f.snap) : prev.T_model_cam;
       f.dead_reckoned = prev.dead_reckoned;
-    } else if (f.result.status != FrameStatus::Lost) {
+    } else if (f.result.status != FrameStatus::Lost && !by_odometry) {
       setMovedPose(f, T_model_ref * f.result.pose);
       pose_margin_m = 0;
       if (f.result.status == FrameStatus::Ok) last_registered = f;
     } else {
-      *why = f.result.message;
+      if (!by_odometry) *why = f.result.message;
       setMovedPose(f, prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera));
-      f.dead_reckoned = true;
+      f.dead_reckoned = !by_odometry || prev.dead_reckoned;
       // Dead reckoning trusts the odometry's increment; wheel odometry that jumped (a slipping wheel, an
       // encoder fault, a bump) is told by its disagreement with what was commanded, beyond the odometry's
       // own error (scale and slip grow with the path; a turn counts as its wheels' 0.3 m per rad arc).
@@ -500,7 +505,9 @@ struct DemolitionLoop::Impl {
       const double path = commanded.translation().norm() + kTurnArm_m * Eigen::AngleAxisd(commanded.linear()).angle();
       const double tol = p.odometry_tolerance_m + p.odometry_tolerance_fraction * path;
       const double off = length(commanded.inverse() * odo);
-      pose_margin_m += tol;
+      // A planned move in: what it adds is the odometry's drift over it; the fixed part of tol is the fault
+      // threshold (checked below), not an error it makes.
+      pose_margin_m += by_odometry ? p.odometry_tolerance_fraction * path : tol;
       if (off > tol) {
         f.odometry_fault = true;
         *why += "; the odometry disagrees with the commanded move by " + std::to_string(int(std::lround(1e3 * off))) +
@@ -529,11 +536,11 @@ struct DemolitionLoop::Impl {
   // Retakes from where the robot stands (the camera settles, a person walks on, a whole frame follows a
   // dropped one; an odometry fault the propagator re-localised is gone from the next frame, which chains from
   // the corrected pose). Returns the number of retakes.
-  int retakeIfNeeded(Frame& f, bool moved, std::string* why, bool observe = true) {
+  int retakeIfNeeded(Frame& f, bool moved, std::string* why, bool observe = true, bool by_odometry = false) {
     int n = 0;
     while (n < p.max_degraded_retakes && needsRetake(f)) {
       ++n;
-      perceive(f, moved, why, observe);
+      perceive(f, moved, why, observe, by_odometry);
     }
     if (!torn(f)) good_readings = f.readings;
     return n;
@@ -727,6 +734,10 @@ struct DemolitionLoop::Impl {
     const int course = int(std::floor(height / H));
     const double bottom = course * H, top = (course + 1) * H, margin = 0.003;
     const double section = r / std::cos(t), slide = p.push_depth_m * std::sin(t);
+    // The tool goes in along a line fixed in the base frame: a wall nearer than the pose says by e meets it
+    // e tan(tilt) early, toward the course the tool comes from (below when tilted up), 1:1 at 45 deg. On the
+    // side it slides toward, the tip ends where it would have (less deep), inside the slide's bound.
+    const double err = (p.normal_error_m + pose_margin_m) * std::tan(t);
     double h = height;
     // The courses next to this one bound the tool only where the latest snapshot still shows them.
     // Sampled across the tool's width: a brick beside the contact's column still bounds the tool's section.
@@ -737,8 +748,10 @@ struct DemolitionLoop::Impl {
     const bool above = standing(top + 0.5 * H);
     if (tilt_deg > 0 && below) h = std::max(h, bottom + slide + section + margin);
     if (tilt_deg < 0 && above) h = std::min(h, top - slide - section - margin);
-    if (below && h - section - (tilt_deg > 0 ? slide : 0.0) < bottom - 1e-9) return false;
-    if (above && h + section + (tilt_deg < 0 ? slide : 0.0) > top + 1e-9) return false;
+    if (tilt_deg < 0 && below && !above) h = std::max(h, bottom + section + margin + err);
+    if (tilt_deg > 0 && above && !below) h = std::min(h, top - section - margin - err);
+    if (below && h - section - (tilt_deg > 0 ? slide : err) < bottom - 1e-9) return false;
+    if (above && h + section + (tilt_deg < 0 ? slide : err) > top + 1e-9) return false;
     if (!above && h + section > top + 0.01) return false;
     *point = wf.point(along, h);
     return true;
@@ -942,21 +955,25 @@ struct DemolitionLoop::Impl {
     return nullptr;
   }
 
-  // Validates one contact against the latest snapshot (item 4); fills status and tilt.
-  std::optional<planning::ArmQuery> check(ContactCheck& c, const planning::ArmPlanner& planner, const Pose& T_model_base) {
-    // A push that removed nothing hit a brick that does not move (held by a tube's clamps): the contacts on
-    // the same brick, within half a unit along its course, are not tried again.
+  // A push that removed nothing hit a brick that does not move (held by a tube's clamps): the contacts on
+  // the same brick, within half a unit along its course, are not tried again; nor is a contact the planner
+  // found no path to.
+  const char* triedBefore(double along, double height) const {
     for (const auto& f : plan_failed) {
-      if (std::abs(f.first - c.along_m) < 1e-6 && std::abs(f.second - c.height_m) < 0.5 * p.brick_size_m.y()) {
-        c.status = "no_path_before";
-        return std::nullopt;
-      }
+      if (std::abs(f.first - along) < 1e-6 && std::abs(f.second - height) < 0.5 * p.brick_size_m.y()) return "no_path_before";
     }
     for (const auto& f : failed) {
-      if (std::abs(f.first - c.along_m) < 0.5 * p.brick_size_m.x() - 1e-6 && std::abs(f.second - c.height_m) < 0.5 * p.brick_size_m.y()) {
-        c.status = "failed_before";
-        return std::nullopt;
-      }
+      if (std::abs(f.first - along) < 0.5 * p.brick_size_m.x() - 1e-6 && std::abs(f.second - height) < 0.5 * p.brick_size_m.y())
+        return "failed_before";
+    }
+    return nullptr;
+  }
+
+  // Validates one contact against the latest snapshot (item 4); fills status and tilt.
+  std::optional<planning::ArmQuery> check(ContactCheck& c, const planning::ArmPlanner& planner, const Pose& T_model_base) {
+    if (const char* tried = triedBefore(c.along_m, c.height_m)) {
+      c.status = tried;
+      return std::nullopt;
     }
     if (const char* seen = observedStatus(c)) {
       c.status = seen;
@@ -1014,6 +1031,9 @@ struct DemolitionLoop::Impl {
       std::vector<ContactCheck> contacts;
       for (double h : rows) {
         for (double a = std::ceil(a0 / col) * col; a <= a1 + 1e-9; a += col) {
+          // Known gone (bricks do not come back) or tried before: no reason to drive there. Late in the task
+          // these were most of a pass, and each relocation to a sub-task of them risked the tracking.
+          if (!intact(a, h) || triedBefore(a, h)) continue;
           ContactCheck c;
           c.along_m = a;
           c.height_m = h;
@@ -1024,11 +1044,13 @@ struct DemolitionLoop::Impl {
       // One base pose per standoff that is needed: the standoff reaching the most contacts (the farthest
       // on ties: the camera sees more), then the same for the contacts it leaves, top to bottom in each.
       const double centre = 0.5 * (a0 + a1);
-      std::vector<std::vector<bool>> ok(p.standoffs_m.size(), std::vector<bool>(contacts.size(), false));
+      std::vector<double> standoffs = p.standoffs_m;
+      standoffs.insert(standoffs.end(), p.close_standoffs_m.begin(), p.close_standoffs_m.end());
+      std::vector<std::vector<bool>> ok(standoffs.size(), std::vector<bool>(contacts.size(), false));
       // Per contact: kept off by an obstacle (or only by designated zones) from every standoff.
       std::vector<bool> all_near(contacts.size(), true), all_designated(contacts.size(), true);
-      for (std::size_t k = 0; k < p.standoffs_m.size(); ++k) {
-        const Pose base = wf.basePose(centre, p.standoffs_m[k]);
+      for (std::size_t k = 0; k < standoffs.size(); ++k) {
+        const Pose base = wf.basePose(centre, standoffs[k]);
         const robot::CollisionChecker checker = this->checker(base);
         const planning::ArmPlanner planner(checker, plannerParams());
         for (std::size_t n = 0; n < contacts.size(); ++n) {
@@ -1046,8 +1068,10 @@ struct DemolitionLoop::Impl {
       }
       std::vector<bool> left(contacts.size(), true);
       for (;;) {
+        // The close standoffs only for what none of the others reaches.
         std::size_t best_k = 0, best_n = 0;
-        for (std::size_t k = 0; k < p.standoffs_m.size(); ++k) {
+        for (std::size_t k = 0; k < standoffs.size(); ++k) {
+          if (k == p.standoffs_m.size() && best_n > 0) break;
           std::size_t n = 0;
           for (std::size_t i = 0; i < contacts.size(); ++i) n += left[i] && ok[k][i];
           if (n > best_n) {
@@ -1056,7 +1080,7 @@ struct DemolitionLoop::Impl {
           }
         }
         if (best_n == 0) break;  // the rest is out of reach from every standoff
-        Subtask t{a0, a1, p.standoffs_m[best_k], {}};
+        Subtask t{a0, a1, standoffs[best_k], {}};
         for (std::size_t i = 0; i < contacts.size(); ++i) {
           if (left[i] && ok[best_k][i]) {
             t.contacts.push_back(contacts[i]);
@@ -1487,6 +1511,8 @@ struct DemolitionLoop::Impl {
   }
 
   bool relocate(const Subtask& t, SubtaskLog& log, std::string* why) {
+    const double staging = *std::min_element(p.standoffs_m.begin(), p.standoffs_m.end());
+    if (t.standoff < staging - 1e-9) return closeIn(t, staging, log, why);
     const Pose target = wf.basePose(0.5 * (t.a0 + t.a1), t.standoff);
     for (int it = 0; it < p.max_relocate_iterations; ++it) {
       const Eigen::Vector3d inc = increment(baseEstimate(last), target);
@@ -1519,12 +1545,38 @@ struct DemolitionLoop::Impl {
       dead_reckoned_in_a_row = 0;
       return relocate(t, log, why);
     }
-    if (truth) {
-      // The wall frame's true counterpart: the true base relative to the true wall.
-      const Plane tp = truth->trueWallPlane().transformed(truth->trueBase().inverse());
-      log.true_error_m = std::abs(tp.signedDistance(Eigen::Vector3d::Zero()) - t.standoff);
-      log.true_error_deg = std::abs(std::atan2(-tp.normal().x(), -tp.normal().z())) / kDeg;
+    logTruth(t, log);
+    return true;
+  }
+  // The wall frame's true counterpart: the true base relative to the true wall.
+  void logTruth(const Subtask& t, SubtaskLog& log) const {
+    if (!truth) return;
+    const Plane tp = truth->trueWallPlane().transformed(truth->trueBase().inverse());
+    log.true_error_m = std::abs(tp.signedDistance(Eigen::Vector3d::Zero()) - t.standoff);
+    log.true_error_deg = std::abs(std::atan2(-tp.normal().x(), -tp.normal().z())) / kDeg;
+  }
+  // A close standoff (DemolitionParams::close_standoffs_m): relocate to the nearest of the others, then
+  // drive the last few centimetres straight in on odometry. From 0.62 m the camera is 0.52 m from the wall
+  // and late in the task sees mostly holes: registration there was lost on 2 of 6 seeds of the 1.0 x 0.6 m
+  // wall and once accepted a pose 46 mm off along the normal, where 4 cm of wheel odometry drift by about
+  // a millimetre.
+  bool closeIn(const Subtask& t, double staging, SubtaskLog& log, std::string* why) {
+    Subtask at = t;
+    at.standoff = staging;
+    if (!relocate(at, log, why)) return false;
+    const Pose target = wf.basePose(0.5 * (t.a0 + t.a1), t.standoff);
+    move(increment(baseEstimate(last), target));
+    perceive(last, true, why, true, true);
+    log.retakes += retakeIfNeeded(last, true, why, true, true);
+    if (last.odometry_fault) {
+      ++log.odometry_faults;
+      if (!resurvey(why, &log.retakes, &log.resurvey_chained)) return false;
+      return relocate(t, log, why);
     }
+    const Eigen::Vector3d inc = increment(baseEstimate(last), target);
+    log.reached_error_m = std::hypot(inc.x(), inc.y());
+    log.reached_error_deg = std::abs(inc.z()) / kDeg;
+    logTruth(t, log);
     return true;
   }
 
@@ -1660,6 +1712,12 @@ struct DemolitionLoop::Impl {
             ++pass_rejections["no_path"];
             rep.steps.push_back(s);  // logged, not a push: the arm did not move
             continue;  // a clean skip: the contact stays unvisited, nothing moved
+          }
+          if (std::getenv("DEMOSEG_DBG")) {
+            const robot::ArmFk fk = robot.model().forward(plan.approach.front());
+            std::fprintf(stderr, "DBG plan contact base (%.4f %.4f %.4f) approach (%.3f %.3f %.3f) fk-pre tip (%.4f %.4f %.4f) axis (%.3f %.3f %.3f)\n",
+                         query->contact.x(), query->contact.y(), query->contact.z(), query->approach.x(), query->approach.y(), query->approach.z(),
+                         fk.tip().x(), fk.tip().y(), fk.tip().z(), fk.approach().x(), fk.approach().y(), fk.approach().z());
           }
           const ArmExecution ex = robot.executeArm(plan.path, plan.approach);
           s.collision = ex.collision;

@@ -133,6 +133,10 @@ struct DemolitionParams {
   /// Working standoffs tried, farthest first: the camera (0.10 m ahead of the base centre) stays beyond the
   /// Kinect's 0.5 m minimum range; the low courses need the closer ones.
   std::vector<double> standoffs_m{0.70, 0.68, 0.66};
+  /// Tried only for the contacts none of standoffs_m reaches: the top courses of a wall taller than the arm
+  /// reaches from 0.66 m (about 0.5 m high), which it reaches closer in only with the tool tilted steeply up.
+  /// The camera is then 0.52-0.54 m from the wall, just beyond the Kinect's minimum range.
+  std::vector<double> close_standoffs_m{0.64, 0.62};
   double relocate_tol_m = 0.01, relocate_tol_deg = 1.0;
   int max_relocate_iterations = 4;
   // Contact points (item 4).
@@ -146,6 +150,11 @@ struct DemolitionParams {
   int min_observed_points = 4;
   double wall_band_m = 0.01;             ///< on the wall: within this of the plane
   std::vector<double> approach_tilts_deg{0, 15, -15, 30, -30, 45, -45};  ///< down positive
+  /// The registered base's error along the wall normal that a tilted contact allows for: the tool goes in
+  /// along a line fixed to the base, so a wall e nearer than the pose says meets it e tan(tilt) lower (tilted
+  /// up) or higher (tilted down). Registered working poses are within 2-5 mm of the truth along the normal
+  /// (the wall plane pins that direction); dead-reckoned ones add their odometry bound.
+  double normal_error_m = 0.008;
   double max_approach_deviation_deg = 25;  ///< sideways, off joint 1's axis
   double failed_push_fraction = 0.2;     ///< a push measured below this fraction of a brick face removed nothing
   /// Opt-in (off by default, see docs/autonomy.md): a push whose brick, its neighbours in the course and
