@@ -1367,15 +1367,27 @@ struct DemolitionLoop::Impl {
     return std::nullopt;
   }
   // Tilts the camera to where it sees `c`'s region and takes the snapshot there (the base does not move);
-  // false when the view as it is already sees it, or no tilt does.
+  // false when the view as it is already sees it, or no tilt does. The motor stops within a degree or two
+  // of the command (commanded -3 deg, it read -1.0 on the 1.0 x 0.6 m wall's seed 3, and the bottom course
+  // was measured 14-21 % short): if the view still misses the region, the command goes past by what the
+  // reading missed, twice at most.
   bool lookTiltedAt(const ContactCheck& c, const Pose& T_model_base) {
-    const std::optional<double> tilt = tiltFor(c, T_model_base, last.snap.camera);
-    if (!tilt || *tilt == tilt_cmd) return false;
-    std::string ignored;
-    tiltTo(*tilt);
-    perceive(last, false, &ignored);
-    retakeIfNeeded(last, false, &ignored);
-    return true;
+    bool looked = false;
+    for (int k = 0; k < 3; ++k) {
+      const std::optional<double> tilt = tiltFor(c, T_model_base, last.snap.camera);
+      if (!tilt) break;
+      const double max = robot.maxCameraTilt();
+      // Already commanded there (now or on an earlier contact) and the view misses it: the motor stopped short.
+      const bool short_of_it = looked || std::abs(*tilt - tilt_cmd) < 1e-9;
+      const double cmd = std::clamp(short_of_it ? tilt_cmd + (*tilt - last.snap.camera_tilt_rad) : *tilt, -max, max);
+      if (std::abs(cmd - tilt_cmd) < 0.1 * kDeg) break;
+      std::string ignored;
+      tiltTo(cmd);
+      perceive(last, false, &ignored);
+      retakeIfNeeded(last, false, &ignored);
+      looked = true;
+    }
+    return looked;
   }
   bool registered(const Frame& f) const { return !f.dead_reckoned && f.result.status == FrameStatus::Ok; }
   // `after` registered to `before` directly (odometry IA + ICP on the pair, no reference): late in the task
@@ -1712,12 +1724,6 @@ struct DemolitionLoop::Impl {
             ++pass_rejections["no_path"];
             rep.steps.push_back(s);  // logged, not a push: the arm did not move
             continue;  // a clean skip: the contact stays unvisited, nothing moved
-          }
-          if (std::getenv("DEMOSEG_DBG")) {
-            const robot::ArmFk fk = robot.model().forward(plan.approach.front());
-            std::fprintf(stderr, "DBG plan contact base (%.4f %.4f %.4f) approach (%.3f %.3f %.3f) fk-pre tip (%.4f %.4f %.4f) axis (%.3f %.3f %.3f)\n",
-                         query->contact.x(), query->contact.y(), query->contact.z(), query->approach.x(), query->approach.y(), query->approach.z(),
-                         fk.tip().x(), fk.tip().y(), fk.tip().z(), fk.approach().x(), fk.approach().y(), fk.approach().z());
           }
           const ArmExecution ex = robot.executeArm(plan.path, plan.approach);
           s.collision = ex.collision;

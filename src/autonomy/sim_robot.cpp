@@ -1,4 +1,3 @@
-#include <cstdio>
 #include "demoseg/autonomy/sim_robot.hpp"
 
 #include <algorithm>
@@ -123,18 +122,6 @@ struct SimRobot::Impl {
   std::string collide(const robot::CollisionChecker& c, const robot::JointVector& q, double exempt,
                       const std::vector<int>& ids, bool at_contact_bricks) {
     std::string what = c.check(q, exempt).what;
-    if (std::getenv("DEMOSEG_DBG")) {
-      const ToolInWall t = toolInWall(q);
-      std::fprintf(stderr, "DBG collide exempt %.4f tip (%.4f %.4f %.4f) face (%.4f %.4f %.4f) axis_z %.3f inside %.4f what %s\n", exempt,
-                   t.tip.x(), t.tip.y(), t.tip.z(), t.face.x(), t.face.y(), t.face.z(), t.axis_z, t.inside, what.c_str());
-      const robot::ArmFk fk = model.forward(q);
-      const Eigen::Vector3d fb = base->truth().toPose().inverse() * t.face;
-      std::fprintf(stderr, "DBG base frame: tip (%.4f %.4f %.4f) axis (%.3f %.3f %.3f) true face crossing (%.4f %.4f %.4f)\n", fk.tip().x(), fk.tip().y(), fk.tip().z(),
-                   fk.approach().x(), fk.approach().y(), fk.approach().z(), fb.x(), fb.y(), fb.z());
-      for (const sim::Brick* b : world.presentBricks())
-        if (b->course >= 9 && std::abs(b->centre().x() - t.tip.x()) < 0.12)
-          std::fprintf(stderr, "DBG brick %d course %d min (%.4f %.4f %.4f) max (%.4f %.4f %.4f)\n", b->id, b->course, b->min.x(), b->min.y(), b->min.z(), b->max.x(), b->max.y(), b->max.z());
-    }
     const std::string tag = "wall box ";
     const auto at = what.find(tag);
     if (at != std::string::npos) {

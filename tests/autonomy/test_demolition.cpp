@@ -352,12 +352,13 @@ TEST_CASE("on a wall taller than the working view, a tilted camera or the opt-in
   }
 }
 
-TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progress within 3 pp, every push on its course", "[autonomy][loop]") {
+TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: item 8's targets, every push on its course", "[autonomy][loop]") {
   // Issue 7 item 8: the wall is taller than the working view, so the pushes at its top and bottom courses
   // (and the bricks they make fall) are out of the before/after pair; with the Kinect's tilt motor the loop
-  // tilts to them. Asserted: what the six measured seeds all keep (docs/autonomy.md: 0 collisions, progress
-  // 0.26-0.71 pp, push areas within 7.1-8.1 %). Reported, not asserted: the bricks (91.5-98 %), which item 8
-  // asks to keep at 95 % too and which three of the six seeds do not.
+  // tilts to them. Its top two courses (0.50-0.60 m) are out of the arm's reach from the working standoffs
+  // and are pushed from the close ones (0.64, 0.62 m), tool tilted up to 45 deg. Asserted: item 8's targets,
+  // which the six measured seeds all keep (docs/autonomy.md: 0 collisions, 97.7-100 % of the bricks,
+  // progress within 0.25-0.45 pp, push areas within 6.1-8.2 %).
   const Eigen::Vector3d brick(0.10, 0.05, 0.04);
   autonomy::SimRobotParams sp = autonomy::simWall(1, 1.0, 0.6, 3, 0, &brick);
   sp.camera_tilt_max_deg = 27;
@@ -368,6 +369,12 @@ TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progres
   CHECK(s.collisions == 0);
   CHECK(s.progress_error_max_pp <= 3.0);
   CHECK(s.push_area_error_max_pct <= 10.0);
+  CHECK(s.demolished_bricks >= 0.95 * s.removable_bricks);
+  int close = 0;  // pushes from a close standoff: this seed has one
+  for (const auto& st : r.report.steps) {
+    for (const auto& t : r.report.subtasks) close += t.index == st.subtask && t.standoff_m < 0.65 ? 1 : 0;
+  }
+  CHECK(close >= 1);
   int tilted = 0;
   for (const auto& st : r.report.steps) tilted += std::abs(st.camera_tilt_deg) > 1.5 ? 1 : 0;
   CHECK(tilted > 0);
@@ -390,7 +397,7 @@ TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progres
   CHECK(off_course == 0);
   double off_floor_max = 0;
   for (const auto& t : r.report.subtasks) off_floor_max = std::max(off_floor_max, t.off_floor_m);
-  // What the run left is listed, brick by brick (the top courses, 0.50-0.60 m, on the measured seeds).
+  // What the run left is listed, brick by brick.
   CHECK(int(s.standing_removable.size()) == s.removable_bricks - s.demolished_bricks);
   for (const auto& [course, along] : s.standing_removable) UNSCOPED_INFO("left standing: course " << course << " at " << along << " m");
   WARN("1.0 x 0.6 m wall, seed 1, tilting camera: " << s.demolished_bricks << "/" << s.removable_bricks << " bricks, "
@@ -401,15 +408,19 @@ TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: no collision, the progres
 
 TEST_CASE("late in the task a re-survey the reference no longer registers is registered to the last frame that did",
           "[autonomy][loop]") {
-  // Mock-up seed 10 takes its last bricks dead-reckoned and re-surveys with 63 % of the wall gone: the survey's
-  // reference then holds 17 % of the view's samples (the gate is 20 %), and the run ended lost. Registered to
-  // the last frame that registered (one link from the reference), the re-survey becomes the new reference.
-  // Asserted: the run ends done, and the relocations after it keep the mock-up's 1 cm and 1 deg (ground truth),
-  // so the chained reference is right, not merely accepted. This seed is the case that needs the fallback; a
-  // change that makes it register without one must move the test to a seed that still does.
+  // Late in the task the survey's reference holds too little of what stands: mock-up seed 10 once re-surveyed
+  // with 63 % of the wall gone, the reference held 17 % of the view's samples (the gate is 20 %), and the run
+  // ended lost. Registered to the last frame that registered (one link from the reference), the re-survey
+  // becomes the new reference. Since the sub-tasks leave out contacts known gone, none of the mock-up's seeds
+  // 1-10 needs it with the defaults; with no dead-reckoned relocation allowed (every relocation that does not
+  // register re-surveys), seed 8 does. Asserted: the run ends done, and the relocations after it keep the
+  // mock-up's 1 cm and 1 deg (ground truth), so the chained reference is right, not merely accepted. A change
+  // that makes this re-survey register without the fallback must move the test to a case that still needs it.
   autonomy::SimRobotParams sp;
-  sp.seed = 10;
-  const Run r = runOn(sp);
+  sp.seed = 8;
+  autonomy::DemolitionParams dp;
+  dp.max_dead_reckoned = 0;
+  const Run r = runOn(sp, dp);
   INFO(r.report.status << ": " << r.report.message);
   int chained = 0;
   for (const auto& t : r.report.subtasks) chained += t.resurvey_chained ? 1 : 0;
