@@ -227,6 +227,8 @@ void DemolitionParams::validate() const {
     if (!(s > 0.3)) fail("each close standoff must be > 0.3 m");
   }
   if (approach_tilts_deg.empty()) fail("approach_tilts_deg must not be empty");
+  if (!(max_off_floor_m > 0 && max_off_floor_deg > 0)) fail("max_off_floor_m and max_off_floor_deg must be > 0");
+  if (!(normal_error_m >= 0 && normal_error_m < 0.05)) fail("normal_error_m must be in [0, 0.05)");
   if (!(check_radius_m > 0 && intact_fraction > 0 && intact_fraction <= 1 && wall_band_m > 0)) fail("contact check parameters out of range");
   if (!(push_depth_m > 0 && push_depth_m < 0.2)) fail("push_depth_m must be in (0, 0.2)");
   if (planner_seed == 0 || planner_iterations == 0) fail("planner_seed and planner_iterations must be > 0");
@@ -463,6 +465,24 @@ struct DemolitionLoop::Impl {
   }
 
   // ---- perception --------------------------------------------------------------------------------------
+  // A registration far off the floor the base drives on latched onto the wrong bricks: off by more than the
+  // slide along the wall's vertical that base_on_floor takes out (logged up to 56 mm on the 1.0 x 0.6 m
+  // wall), or tilted beyond what a flat floor and the mount allow. It is no pose to work from: on that
+  // wall's seed 8 one was 118 mm up, and the re-survey two relocations later did not register. The frame is
+  // then taken as lost (dead-reckoned, flagged, toward max_dead_reckoned), with why in its message.
+  void rejectOffFloor(Frame& f) const {
+    Frame probe = f;
+    setMovedPose(probe, T_model_ref * f.result.pose);
+    if (probe.off_floor_m <= p.max_off_floor_m && probe.off_floor_deg <= p.max_off_floor_deg) return;
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "registration put the base %.0f mm and %.1f deg off the survey's floor (more than %.0f mm or %.1f "
+                  "deg): not a pose to work from",
+                  1e3 * probe.off_floor_m, probe.off_floor_deg, 1e3 * p.max_off_floor_m, p.max_off_floor_deg);
+    f.result.status = FrameStatus::Lost;
+    f.result.message = buf;
+  }
+
   // A new snapshot and its pose in the model frame. After a push the base has not moved (odometry says so),
   // so the camera pose is the previous one: registering again would only add its noise to the diff. After a
   // relocation the pose comes from registration to the survey; if that is lost, from odometry since the last
@@ -479,6 +499,7 @@ struct DemolitionLoop::Impl {
     f.readings = readingsOf(f.snap.depth);
     f.result = propagatorNow().process(f.snap.depth, f.snap.camera, f.snap.odometry_camera, f.snap.time_s);
     f.dead_reckoned = false;
+    if (moved && !by_odometry && surveyed && p.base_on_floor && f.result.status != FrameStatus::Lost) rejectOffFloor(f);
     if (!moved) {
       // The base stands where it stood. The camera too, unless the tilt motor moved it: then the base's pose
       // and the tilt the sensor reads now (the motor stops where it does, not at the command).
@@ -1396,6 +1417,10 @@ struct DemolitionLoop::Impl {
   std::optional<Pose> pairPose(const Frame& before, const Frame& after) const {
     PropagatorParams pp = variantParams("odom-naive-nofeedback");
     pp.setSeed(p.seed);
+    // The crop blanks what lies beyond it, and late in the task that is the room through the holes: blind
+    // patches that are no occluder (a re-survey pair on the 1.0 x 0.6 m wall, seed 5: 23 % "blind", and the
+    // loop ended lost). Occluders are the working frames' check (perceive), not this one's.
+    pp.max_blind_fraction = 1.0;
     Propagator pair(pp);
     const double range =
         std::max(wf.front(before.T_model_cam.translation()), wf.front(after.T_model_cam.translation())) + 0.5;
@@ -1494,8 +1519,15 @@ struct DemolitionLoop::Impl {
     // with 63 % of the wall gone): register the re-survey to the last frame that did register instead. That
     // view saw the wall as it stands but for the pushes since, and its pose is the reference's, so one link
     // of chaining, not a drift.
+    // That frame is a working view, most of the re-survey's wide view lies outside it, and the pair's overlap
+    // gate counts the re-survey's samples (1.0 x 0.6 m wall, seed 8: 9 % against 25 %): if the pair does not
+    // register that way round, the working view is registered to the re-survey instead, and inverted.
     if (last.dead_reckoned && !last.odometry_fault && last_registered && last.result.status != FrameStatus::Degraded) {
-      if (const std::optional<Pose> T = pairPose(*last_registered, last)) {
+      std::optional<Pose> T = pairPose(*last_registered, last);
+      if (!T) {
+        if (const std::optional<Pose> back = pairPose(last, *last_registered)) T = back->inverse();
+      }
+      if (T) {
         repose(last, last_registered->T_model_cam * *T, false, true);
         *chained = true;
       }

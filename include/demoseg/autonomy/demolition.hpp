@@ -194,6 +194,10 @@ struct DemolitionParams {
   /// a wheel), where registration's full pose is the better guess. SubtaskLog::off_floor_* say how far each
   /// relocation's registration was from the floor.
   bool base_on_floor = true;
+  /// With base_on_floor, a registered pose farther off the survey's floor than this (height, or pitch and
+  /// roll) is taken as lost (the registration latched onto the wrong bricks), not levelled: more than one and
+  /// a half 5 cm courses, or more than the mount and a flat floor tilt.
+  double max_off_floor_m = 0.08, max_off_floor_deg = 3.0;
   /// A relocation is dead-reckoned only on odometry that agrees with the commanded move within this much
   /// plus this fraction of the path (a turn counting 0.3 m per rad): the youBot's wheel odometry drifts by
   /// 1-3 % of the path; more is a fault (a jump, a slipping wheel), and the loop re-surveys instead.
