@@ -152,8 +152,9 @@ struct DemolitionParams {
   std::vector<double> approach_tilts_deg{0, 15, -15, 30, -30, 45, -45};  ///< down positive
   /// The registered base's error along the wall normal that a tilted contact allows for: the tool goes in
   /// along a line fixed to the base, so a wall e nearer than the pose says meets it e tan(tilt) lower (tilted
-  /// up) or higher (tilted down). Registered working poses are within 2-5 mm of the truth along the normal
-  /// (the wall plane pins that direction); dead-reckoned ones add their odometry bound.
+  /// up) or higher (tilted down). Measured where a 47 deg contact touched the course below (1.0 x 0.6 m wall,
+  /// seed 4, from 0.62 m): the wall 4.8 mm nearer than the pose, and 3.4 mm of height error besides, against
+  /// the contact's 3 mm margin. Dead-reckoned poses add their odometry bound.
   double normal_error_m = 0.008;
   double max_approach_deviation_deg = 25;  ///< sideways, off joint 1's axis
   double failed_push_fraction = 0.2;     ///< a push measured below this fraction of a brick face removed nothing
