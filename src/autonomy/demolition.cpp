@@ -217,6 +217,9 @@ void DemolitionParams::validate() const {
   if (!(max_wall_distance_m > 0.5)) fail("max_wall_distance_m must be > 0.5 (the Kinect's minimum range)");
   if (!(align_yaw_tol_deg > 0 && align_dist_tol_m > 0 && max_align_iterations > 0)) fail("alignment tolerances and iterations must be > 0");
   if (!(survey_margin > 0 && survey_margin <= 1)) fail("survey_margin must be in (0, 1]");
+  if (!(max_wall_incidence_deg > 0 && max_wall_incidence_deg < 90 && max_wall_candidates >= 1)) {
+    fail("max_wall_incidence_deg must be in (0, 90) and max_wall_candidates >= 1");
+  }
   if (!(min_survey_standoff_m > 0 && max_survey_standoff_m >= min_survey_standoff_m)) fail("need 0 < min_survey_standoff_m <= max_survey_standoff_m");
   if (!(cluster_tolerance_m > 0 && min_cluster_points > 0 && subregion_width_m > 0)) fail("clustering parameters must be > 0");
   if (standoffs_m.empty()) fail("standoffs_m must not be empty");
@@ -371,18 +374,39 @@ struct DemolitionLoop::Impl {
     }
   }
 
+  // The largest plane in range is not always the wall: turned 20 deg from a wall 2 m off, the robot sees a
+  // room's side wall at grazing incidence nearer and larger (mock-up seed 20 turned 70 deg to it and never
+  // aligned). A plane more than max_wall_incidence_deg off the heading is taken out of the image and the
+  // plane fit tried again on what is left, up to max_wall_candidates times.
   std::optional<WallSeen> seeWallWithin(const Snapshot& s, double range) {
-    const DepthImage d = cropped(s.depth, range, s.camera.depth_scale);
-    PropagatorParams pp = makeParams(p);
-    Propagator single(pp);
-    FrameResult r;
-    try {
-      r = single.process(d, s.camera);
-    } catch (const DataError&) {
-      return std::nullopt;
-    }
+    DepthImage d = cropped(s.depth, range, s.camera.depth_scale);
     WallSeen w;
-    w.plane_base = r.plane.transformed(mount(s));
+    FrameResult r;
+    for (int candidate = 0;; ++candidate) {
+      if (candidate >= p.max_wall_candidates) return std::nullopt;
+      PropagatorParams pp = makeParams(p);
+      Propagator single(pp);
+      try {
+        r = single.process(d, s.camera);
+      } catch (const DataError&) {
+        return std::nullopt;
+      }
+      w.plane_base = r.plane.transformed(mount(s));
+      const Eigen::Vector3d n = w.plane_base.normal();
+      if (std::atan2(std::abs(n.x()), std::abs(n.z())) <= p.max_wall_incidence_deg * kDeg) break;
+      int left = 0;
+      for (int v = 0; v < d.height; ++v) {
+        for (int u = 0; u < d.width; ++u) {
+          if (d.at(u, v) == 0) continue;
+          if (std::abs(r.plane.signedDistance(pixelPoint(d, s.camera, u, v))) < 2 * p.wall_band_m) {
+            d.at(u, v) = 0;
+          } else {
+            ++left;
+          }
+        }
+      }
+      if (left < 1000) return std::nullopt;
+    }
     const WallFrame f(w.plane_base, Pose::Identity());
     std::vector<double> along, height;
     for (int v = 0; v < d.height; v += 2) {
@@ -391,6 +415,9 @@ struct DemolitionLoop::Impl {
         const Eigen::Vector3d q = mount(s) * pixelPoint(d, s.camera, u, v);
         // "Wall" labels everything behind the plane too (the background); the wall itself is on the plane.
         if (std::abs(w.plane_base.signedDistance(q)) > 2 * p.wall_band_m) continue;
+        // The floor meets the plane along the wall's foot and across the room (mock-up seed 35's extent ran
+        // 1.3 m sideways and the base drove off centre until the wall left the view): as in the survey.
+        if (f.height(q) < 0.015) continue;
         along.push_back(f.along(q));
         height.push_back(f.height(q));
       }
@@ -446,6 +473,7 @@ struct DemolitionLoop::Impl {
       log.standoff_m = standoff;
       log.measured_error_m = std::hypot(inc.x(), inc.y());
       log.measured_error_deg = std::abs(inc.z()) / kDeg;
+      if (std::getenv("DBG_APPROACH")) std::fprintf(stderr, "it %d along [%.3f %.3f] top %.3f standoff %.3f d %.3f inc %.4f %.4f %.3f\n", it, w->along_min, w->along_max, w->top, standoff, w->plane_base.signedDistance(Eigen::Vector3d::Zero()), inc.x(), inc.y(), inc.z()/kDeg);
       if (std::abs(inc.y()) < p.align_dist_tol_m && std::abs(inc.z()) < p.align_yaw_tol_deg * kDeg &&
           std::abs(inc.x()) < 0.01) {
         if (truth) {

@@ -123,6 +123,10 @@ struct DemolitionParams {
   int max_align_iterations = 8;       ///< ... or give up with status "approach_failed"
   double search_step_deg = 15;        ///< turn in place by this when no wall is in view ...
   int max_search_turns = 4;           ///< ... alternating sides, up to +-30 deg from the start heading
+  /// The wall faces the robot: a plane seen more than this off the heading (a room's side wall at grazing
+  /// incidence) is set aside and the next plane in view tried, at most max_wall_candidates planes a view.
+  double max_wall_incidence_deg = 45;
+  int max_wall_candidates = 3;
   double survey_margin = 0.85;        ///< the survey standoff puts the wall in this fraction of the view
   double min_survey_standoff_m = 0.8; ///< base centre to the wall
   double max_survey_standoff_m = 2.0;
