@@ -1046,6 +1046,17 @@ struct DemolitionLoop::Impl {
   // High level (item 3): Euclidean clusters of the remaining wall, split into sub-regions one base pose
   // covers, each with the farthest standoff from which its contacts (top to bottom) are reachable.
   std::vector<Subtask> plan(double current_along) {
+    // Reach from the sub-tasks' poses is judged with the error a registered relocation has (none), not the
+    // pose the robot stands at now: after a dead-reckoned relocation its odometry bound (5.7 cm on mock-up
+    // seed 19) put every contact near a tube out of reach from everywhere, and the run ended done with 15
+    // bricks standing. Each contact is checked again, with the pose's error then, before it is used.
+    const double margin_now = pose_margin_m;
+    pose_margin_m = 0;
+    struct Restore {
+      double& m;
+      double v;
+      ~Restore() { m = v; }
+    } restore{pose_margin_m, margin_now};
     const std::vector<Eigen::Vector2d> cells = map.intactCells();
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
     for (const auto& c : cells) {
@@ -1116,6 +1127,11 @@ struct DemolitionLoop::Impl {
         ++pass_rejections[seen ? seen : all_designated[n] ? "designated" : all_near[n] ? "obstacle" : "unreachable"];
       }
       std::vector<bool> left(contacts.size(), true);
+      if (std::getenv("DBG_PLAN")) {
+        int nok = 0;
+        for (std::size_t n = 0; n < contacts.size(); ++n) nok += std::any_of(ok.begin(), ok.end(), [n](const std::vector<bool>& o) { return bool(o[n]); });
+        std::fprintf(stderr, "plan range [%.3f %.3f] contacts %zu reachable %d margin %.4f\n", a0, a1, contacts.size(), nok, pose_margin_m);
+      }
       for (;;) {
         // The close standoffs only for what none of the others reaches.
         std::size_t best_k = 0, best_n = 0;
