@@ -415,9 +415,6 @@ struct DemolitionLoop::Impl {
         const Eigen::Vector3d q = mount(s) * pixelPoint(d, s.camera, u, v);
         // "Wall" labels everything behind the plane too (the background); the wall itself is on the plane.
         if (std::abs(w.plane_base.signedDistance(q)) > 2 * p.wall_band_m) continue;
-        // The floor meets the plane along the wall's foot and across the room (mock-up seed 35's extent ran
-        // 1.3 m sideways and the base drove off centre until the wall left the view): as in the survey.
-        if (f.height(q) < 0.015) continue;
         along.push_back(f.along(q));
         height.push_back(f.height(q));
       }
