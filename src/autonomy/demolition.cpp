@@ -470,7 +470,6 @@ struct DemolitionLoop::Impl {
       log.standoff_m = standoff;
       log.measured_error_m = std::hypot(inc.x(), inc.y());
       log.measured_error_deg = std::abs(inc.z()) / kDeg;
-      if (std::getenv("DBG_APPROACH")) std::fprintf(stderr, "it %d along [%.3f %.3f] top %.3f standoff %.3f d %.3f inc %.4f %.4f %.3f\n", it, w->along_min, w->along_max, w->top, standoff, w->plane_base.signedDistance(Eigen::Vector3d::Zero()), inc.x(), inc.y(), inc.z()/kDeg);
       if (std::abs(inc.y()) < p.align_dist_tol_m && std::abs(inc.z()) < p.align_yaw_tol_deg * kDeg &&
           std::abs(inc.x()) < 0.01) {
         if (truth) {
@@ -1124,11 +1123,6 @@ struct DemolitionLoop::Impl {
         ++pass_rejections[seen ? seen : all_designated[n] ? "designated" : all_near[n] ? "obstacle" : "unreachable"];
       }
       std::vector<bool> left(contacts.size(), true);
-      if (std::getenv("DBG_PLAN")) {
-        int nok = 0;
-        for (std::size_t n = 0; n < contacts.size(); ++n) nok += std::any_of(ok.begin(), ok.end(), [n](const std::vector<bool>& o) { return bool(o[n]); });
-        std::fprintf(stderr, "plan range [%.3f %.3f] contacts %zu reachable %d margin %.4f\n", a0, a1, contacts.size(), nok, pose_margin_m);
-      }
       for (;;) {
         // The close standoffs only for what none of the others reaches.
         std::size_t best_k = 0, best_n = 0;
