@@ -220,6 +220,7 @@ void DemolitionParams::validate() const {
   if (!(max_wall_incidence_deg > 0 && max_wall_incidence_deg < 90 && max_wall_candidates >= 1)) {
     fail("max_wall_incidence_deg must be in (0, 90) and max_wall_candidates >= 1");
   }
+  if (survey_tube_looks < 0) fail("survey_tube_looks must be >= 0");
   if (!(min_survey_standoff_m > 0 && max_survey_standoff_m >= min_survey_standoff_m)) fail("need 0 < min_survey_standoff_m <= max_survey_standoff_m");
   if (!(cluster_tolerance_m > 0 && min_cluster_points > 0 && subregion_width_m > 0)) fail("clustering parameters must be > 0");
   if (standoffs_m.empty()) fail("standoffs_m must not be empty");
@@ -415,10 +416,17 @@ struct DemolitionLoop::Impl {
         const Eigen::Vector3d q = mount(s) * pixelPoint(d, s.camera, u, v);
         // "Wall" labels everything behind the plane too (the background); the wall itself is on the plane.
         if (std::abs(w.plane_base.signedDistance(q)) > 2 * p.wall_band_m) continue;
+        // The floor meets the plane along the wall's foot and across the room, and so may a room's side
+        // wall: left out (the floor) and kept apart (what the floor no longer joins to the wall), the wall
+        // is the largest connected part. Mock-up seed 30 stopped its approach 0.6 m off the wall's centre,
+        // between it and the side wall, surveyed from there and had 11 collisions.
+        if (f.height(q) < 0.015) continue;
         along.push_back(f.along(q));
         height.push_back(f.height(q));
       }
     }
+    if (along.size() < 50) return std::nullopt;
+    largestPart(along, height, 0.03);
     if (along.size() < 50) return std::nullopt;
     const auto pct = [](std::vector<double> v, double q) {
       std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(q * (v.size() - 1)), v.end());
@@ -428,6 +436,30 @@ struct DemolitionLoop::Impl {
     w.along_max = pct(along, 0.995);
     w.top = pct(height, 0.995);
     return w;
+  }
+
+  // Keeps the points (along, height) of the largest Euclidean cluster at `tolerance`.
+  static void largestPart(std::vector<double>& along, std::vector<double>& height, double tolerance) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    for (std::size_t i = 0; i < along.size(); ++i) cloud->push_back(pcl::PointXYZ(float(along[i]), float(height[i]), 0.0f));
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    tree->setInputCloud(cloud);
+    std::vector<pcl::PointIndices> clusters;
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+    ec.setClusterTolerance(tolerance);
+    ec.setMinClusterSize(1);
+    ec.setMaxClusterSize(int(cloud->size()));
+    ec.setSearchMethod(tree);
+    ec.setInputCloud(cloud);
+    ec.extract(clusters);  // largest first
+    if (clusters.empty()) return;
+    std::vector<double> a, h;
+    for (int i : clusters.front().indices) {
+      a.push_back(along[std::size_t(i)]);
+      h.push_back(height[std::size_t(i)]);
+    }
+    along.swap(a);
+    height.swap(h);
   }
 
   double surveyStandoff(const WallSeen& w, const CameraIntrinsics& c) const {
@@ -628,6 +660,33 @@ struct DemolitionLoop::Impl {
     wf = WallFrame(plane0, T_model_base_survey);
     for (const Obstacle& o : prop.worldObstacles()) {
       if (o.type == Obstacle::Type::Cylinder) tubes.push_back(o.cylinder);
+    }
+    // One view's RANSAC does not always find a thin tube: on mock-up seeds 2, 11 and 26 the 1 cm conduit
+    // above the wall's top courses was missed, stood in the plan as a row of unexplained voxels 1.2 cm
+    // taller than the tube, and the course above it was left (93-95 % of the bricks). More looks from the
+    // same pose, each with its own sensor noise and RANSAC draw, add the tubes the first did not find.
+    for (int look = 0; look < p.survey_tube_looks; ++look) {
+      const Snapshot more = robot.snapshot();
+      PropagatorParams pp = makeParams(p);
+      pp.setSeed(p.seed + std::uint64_t(look) + 1);
+      Propagator single(pp);
+      try {
+        single.process(cropped(more.depth, rep.approach.standoff_m + 0.5, more.camera.depth_scale), more.camera);
+      } catch (const DataError&) {
+        continue;  // a bad look adds nothing; the survey's own frame stands
+      }
+      for (const Obstacle& o : single.worldObstacles()) {
+        if (o.type != Obstacle::Type::Cylinder) continue;
+        const robot::Capsule k = robot::capsuleOf(o.cylinder);
+        // The same tube: parallel (within 20 deg) and its middle on the known one. Tubes that cross (a
+        // vertical one in front of a horizontal one) are two.
+        const bool known = std::any_of(tubes.begin(), tubes.end(), [&](const Cylinder& t) {
+          const robot::Capsule e = robot::capsuleOf(t);
+          const bool parallel = std::abs((k.b - k.a).normalized().dot((e.b - e.a).normalized())) > std::cos(20 * kDeg);
+          return parallel && distanceToSegment(0.5 * (k.a + k.b), e.a, e.b) < k.radius + e.radius + 0.02;
+        });
+        if (!known) tubes.push_back(o.cylinder);
+      }
     }
     // The wall's extent and area: the convex hull of its points on the plane (tubes and their shadows inside
     // it still count as wall).

@@ -171,9 +171,11 @@ TEST_CASE("degraded snapshots are retaken before a push: an odometry jump along 
   autonomy::SimRobotParams sp;
   sp.seed = 1;
   autonomy::SimRobot sim(sp);
-  // After the approach (about 5 moves): a person in the snapshot after the 6th move, and from the 8th on
-  // the odometry off by 8 cm along the wall.
-  FaultyRobot robot(sim, 8, Eigen::Vector3d(0.08, 0, 0), 6);
+  // After the approach (3 moves): a person in the snapshot after the 6th move, and from the 7th on the
+  // odometry off by 8 cm along the wall. The 7th is a relocation whose registration is lost; on most other
+  // moves the registration alone takes the jump out (jumps from the 6th to the 14th move: the relocations
+  // keep 1 cm and 1 deg on every one), so this one tests the odometry's check.
+  FaultyRobot robot(sim, 7, Eigen::Vector3d(0.08, 0, 0), 6);
   autonomy::DemolitionParams dp;
   dp.seed = 1;
   const Run r = runLoop(robot, sim, dp);
@@ -435,11 +437,12 @@ TEST_CASE("late in the task a re-survey the reference no longer registers is reg
   // ended lost. Registered to the last frame that registered (one link from the reference), the re-survey
   // becomes the new reference. Since the sub-tasks leave out contacts known gone, none of the mock-up's seeds
   // 1-10 needs it with the defaults; with no dead-reckoned relocation allowed (every relocation that does not
-  // register re-surveys), seed 8 does. Asserted: the run ends done, and the relocations after it keep the
+  // register re-surveys), seed 12 does (of seeds 1-12 the only one since the survey's extra tube looks and
+  // the approach's wall extent, session 18; seed 8 until then). Asserted: the run ends done, and the relocations after it keep the
   // mock-up's 1 cm and 1 deg (ground truth), so the chained reference is right, not merely accepted. A change
   // that makes this re-survey register without the fallback must move the test to a case that still needs it.
   autonomy::SimRobotParams sp;
-  sp.seed = 8;
+  sp.seed = 12;
   autonomy::DemolitionParams dp;
   dp.max_dead_reckoned = 0;
   const Run r = runOn(sp, dp);

@@ -127,6 +127,9 @@ struct DemolitionParams {
   /// incidence) is set aside and the next plane in view tried, at most max_wall_candidates planes a view.
   double max_wall_incidence_deg = 45;
   int max_wall_candidates = 3;
+  /// Snapshots the survey takes after its own, from the same pose, to fit the tubes again: a tube one
+  /// view's RANSAC missed (a thin one) is added from them; one that overlaps a known tube is not.
+  int survey_tube_looks = 2;
   double survey_margin = 0.85;        ///< the survey standoff puts the wall in this fraction of the view
   double min_survey_standoff_m = 0.8; ///< base centre to the wall
   double max_survey_standoff_m = 2.0;
