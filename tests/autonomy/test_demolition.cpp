@@ -105,6 +105,17 @@ TEST_CASE("bad situations end with a clear status, never a collision or a hang",
       bad.wide_view_margin_px = margin;
       CHECK_THROWS_AS(autonomy::DemolitionLoop(robot, bad), ParameterError);
     }
+    for (double incidence : {0.0, 90.0, std::nan("")}) {
+      autonomy::DemolitionParams bad;
+      bad.max_wall_incidence_deg = incidence;
+      CHECK_THROWS_AS(autonomy::DemolitionLoop(robot, bad), ParameterError);
+    }
+    autonomy::DemolitionParams no_candidates;
+    no_candidates.max_wall_candidates = 0;
+    CHECK_THROWS_AS(autonomy::DemolitionLoop(robot, no_candidates), ParameterError);
+    autonomy::DemolitionParams no_looks;
+    no_looks.survey_tube_looks = -1;
+    CHECK_THROWS_AS(autonomy::DemolitionLoop(robot, no_looks), ParameterError);
   }
 }
 
