@@ -233,6 +233,11 @@ Cylinder refineCylinder(const std::vector<Eigen::Vector3d>& pts, const Cylinder&
   return c;
 }
 
+// A crossing tube's model (see fitObstacles): at least this many times min_cluster_points, and this many
+// diameters long.
+constexpr std::size_t kCrossingSupport = 2;
+constexpr double kCrossingElongation = 6.0;
+
 std::vector<Obstacle> fitObstacles(const ScanView& view, const LabelImage& labels, const ObstacleParams& p,
                                    const DepthNoiseModel& noise) {
   std::vector<int> grid;
@@ -335,7 +340,8 @@ std::vector<Obstacle> fitObstacles(const ScanView& view, const LabelImage& label
           needed = std::max(p.ransac_min_iterations, std::min(no_tube, static_cast<int>(std::min(n, 1e6))));
         }
       }
-      if (best_count < min_support / 2) break;  // far from a tube: skip the refinement
+      // Far from a tube even by the crossing rule below: skip the refinement.
+      if (best_count < std::min(min_support / 2, kCrossingSupport * p.min_cluster_points)) break;
       // Least squares on the consensus set, twice with re-collection (the sample's radius is noisy).
       std::vector<Eigen::Vector3d> in;
       std::vector<int> in_idx;
@@ -354,8 +360,20 @@ std::vector<Obstacle> fitObstacles(const ScanView& view, const LabelImage& label
       }
       // Judged on the refined model's support, the set that is reported: noisy normals (stereo, grazing
       // views) cut the normal-checked consensus of even the right model well below the surface's share.
-      if (in.size() < min_support || c.radius < p.min_radius_m || c.radius > p.max_radius_m) break;
+      if (in.size() < std::min(min_support / 2, kCrossingSupport * p.min_cluster_points) || c.radius < p.min_radius_m ||
+          c.radius > p.max_radius_m)
+        break;
       fitCylinderExtent(in, c);
+      // Tubes that cross (a run and the drops over it) touch in the image and make one cluster, in which no
+      // tube holds the share a lone tube's cluster gives: the 1.0 x 0.6 m wall's seed 16 fitted none of its
+      // three, and the arm kept off a cloud of unexplained voxels, padded wider than the tubes, instead. A
+      // model short of the share stands if it is a tube by shape: half the share, enough points, and its
+      // support as long as kCrossingElongation diameters. A flat face gives a cylinder of that radius only a
+      // strip (its normals are not radial), well under half of the face's points.
+      const bool tube_by_share = in.size() >= min_support;
+      const bool tube_by_shape = in.size() >= min_support / 2 && in.size() >= kCrossingSupport * p.min_cluster_points &&
+                                 c.length >= kCrossingElongation * 2.0 * c.radius;
+      if (!tube_by_share && !tube_by_shape) break;
       Obstacle o;
       o.type = Obstacle::Type::Cylinder;
       o.cylinder = c;

@@ -87,6 +87,43 @@ TEST_CASE("obstacle matching finds the two tubes on a wall as cylinders with the
   }
 }
 
+TEST_CASE("obstacle matching splits tubes that cross into one cylinder each", "[primitives]") {
+  // Services cross: a horizontal run and two vertical drops over it touch in the image and make one
+  // cluster, in which no tube holds the share a lone tube's cluster gives (the 1.0 x 0.6 m wall's seed 16:
+  // none of its three tubes fitted, and the planner kept off 315 voxels of "unexplained" obstacle instead).
+  test::UnitScene s;
+  s.planes.push_back({Plane(Eigen::Vector3d(0, 0, -1), 1.2)});
+  const auto tube = [](double r, Eigen::Vector3d c, Eigen::Vector3d d, double len) {
+    Cylinder t;
+    t.radius = r;
+    t.point = c + Eigen::Vector3d(0, 0, -r);
+    t.direction = d;
+    t.length = len;
+    return t;
+  };
+  s.cylinders = {tube(0.012, Eigen::Vector3d(0.0, 0.05, 1.2), Eigen::Vector3d::UnitX(), 0.45),
+                 tube(0.015, Eigen::Vector3d(-0.02, -0.05, 1.2), Eigen::Vector3d::UnitY(), 0.4),
+                 tube(0.011, Eigen::Vector3d(0.06, 0.0, 1.2), Eigen::Vector3d::UnitY(), 0.25)};
+  const auto cam = test::kinect();
+  const ScanView view = prepareScan(s.render(cam, 13), cam);
+  const LabelImage labels = classifyPoints(view, s.planes[0].plane, nullptr);
+  const auto obstacles = fitObstacles(view, labels);
+  for (const auto& truth : s.cylinders) {
+    bool found = false;
+    for (const auto& o : obstacles) {
+      if (o.type != Obstacle::Type::Cylinder) continue;
+      const Eigen::Vector3d q = o.cylinder.point - truth.point;
+      const double axis = (q - truth.direction * truth.direction.dot(q)).norm();
+      const double ang = std::acos(std::min(1.0, std::abs(o.cylinder.direction.dot(truth.direction)))) * 180 / M_PI;
+      // The radius to 3 mm: at 1.2 m a 1 cm tube is 6-7 pixels across, and the crossings take part of its flanks.
+      found = found || (axis < 0.006 && ang < 3 && std::abs(o.cylinder.radius - truth.radius) < 0.003);
+    }
+    INFO("tube of radius " << truth.radius << " along " << truth.direction.transpose() << "; " << obstacles.size()
+                           << " obstacles fitted");
+    CHECK(found);
+  }
+}
+
 TEST_CASE("the contact lines of tubes lying on a wall give back the wall plane", "[feedback]") {
   const auto scene = wallWithTubes();
   const Plane wall = scene.planes[0].plane;

@@ -145,7 +145,9 @@ void addDemolish(CLI::App& app, Runner& run) {
     double wide_view_margin = autonomy::DemolitionParams{}.wide_view_margin_px;
     double tilt_view_margin = autonomy::DemolitionParams{}.tilt_view_margin_px;
     bool free_base = false;
-    double camera_tilt_max = autonomy::SimRobotParams{}.camera_tilt_max_deg;
+    // The youBot's Kinect v1 has its tilt motor (+-27 deg): the robot as it comes. SimRobotParams{} stays a
+    // fixed mount (the library's robot is the one its caller describes); --camera-tilt-max 0 is that mount.
+    double camera_tilt_max = 27.0;
     double tool_offset = robot::ToolParams{}.offset_m;
     bool designation = false, tubes_only = false, no_step_views = false, quiet = false, ros = false;
   };
@@ -179,7 +181,7 @@ void addDemolish(CLI::App& app, Runner& run) {
       ->capture_default_str()
       ->check(CLI::Range(-1e9, 199.0));
   cmd->add_option("--camera-tilt-max", o->camera_tilt_max,
-                  "the simulated Kinect's tilt motor range either way, deg (0, the default: a fixed mount; 27: a Kinect v1's motor, which the loop then tilts to measure and check what the working view does not see; docs/autonomy.md)")
+                  "the simulated Kinect's tilt motor range either way, deg (27, the default: a Kinect v1's motor, which the loop tilts only to measure and check what the working view does not see, e.g. the upper courses of a wall taller than the mock-up; 0: a fixed mount; docs/autonomy.md)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 45.0));
   cmd->add_option("--tool-offset", o->tool_offset,
