@@ -896,12 +896,18 @@ struct DemolitionLoop::Impl {
         double dev = 0;
         q.approach = robot::YoubotModel::projectApproach(q.contact, T_base_model.linear() * a, &dev);
         if (q.approach.isZero() || dev > std::hypot(p.max_approach_deviation_deg, tilt) * kDeg + 1e-9) break;
-        if (!planner.goals(q).empty()) {
+        int ik_solutions = 0;
+        if (!planner.goals(q, &ik_solutions).empty()) {
           *tilt_deg = tilt;
           if (used) *used = contact;
           return q;
         }
-        break;  // clear of obstacles but not reachable: other heights of this tilt would not be either
+        // Beyond the arm at this tilt: other heights of it would be too. In reach but every solution blocked
+        // (the tool's body against the clearance of a tube along the next course, which the contact point
+        // itself clears): a height lower or higher in the course may pass. Taking that for out of reach left
+        // whole courses next to a horizontal tube standing (the 1.0 x 0.6 m wall, seed 16: course 7 under
+        // one, 6 bricks; seed 8: the bottom course under one, 6 bricks).
+        if (ik_solutions == 0) break;
       }
     }
     if (near) *near = !any_clear;
@@ -1744,10 +1750,12 @@ struct DemolitionLoop::Impl {
     const change::ChangeDetector detector;
     int step = 0;
     const double brick_face = p.brick_size_m.x() * p.brick_size_m.y();
+    std::string stop_note;
     for (int pass = 0;; ++pass) {
       pass_rejections.clear();
       const std::vector<Subtask> tasks = plan(wf.along(baseEstimate(last).translation()));
       int pushed_this_pass = 0;
+      bool uncertain_this_pass = false;  // a sub-task worked from a pose with an error bound (dead-reckoned)
       for (const Subtask& t : tasks) {
         SubtaskLog slog;
         slog.index = int(rep.subtasks.size());
@@ -1765,6 +1773,7 @@ struct DemolitionLoop::Impl {
         }
         rep.subtasks.push_back(slog);
         subtask_anchor = last;
+        uncertain_this_pass = uncertain_this_pass || pose_margin_m > 0;
         for (std::size_t next = 0; next < t.contacts.size();) {
           if (step >= max_pushes) {
             rep.status = "max_pushes";
@@ -1943,6 +1952,20 @@ struct DemolitionLoop::Impl {
           if (work_after && next < t.contacts.size() && !backToWork(t, slog, rep)) return finish(rep);
         }
       }
+      if (pushed_this_pass == 0 && uncertain_this_pass) {
+        // Nothing pushed, but some of it was judged from a dead-reckoned pose, whose error bound keeps the
+        // tool off everything near a tube: that is no proof that nothing is left (mock-up seed 13: a side of
+        // the wall worked from two dead-reckoned poses rejected 26 of 27 contacts, and the run ended done
+        // with 14 bricks there standing). A re-survey gives a registered pose; then one more pass.
+        std::string why;
+        int retakes = 0;
+        bool chained = false;
+        if (resurvey(&why, &retakes, &chained)) {
+          dead_reckoned_in_a_row = 0;
+          continue;
+        }
+        if (!why.empty()) stop_note = " (the last pass was judged from dead-reckoned poses; " + why + ")";
+      }
       if (pushed_this_pass == 0) break;
     }
     rep.status = "done";
@@ -1958,6 +1981,7 @@ struct DemolitionLoop::Impl {
       for (std::size_t i = 0; i < by.size(); ++i) rep.message += (i ? ", " : " ") + std::to_string(by[i].second) + " " + by[i].first;
       rep.message += ")";
     }
+    rep.message += stop_note;
     return finish(rep);
   }
 
