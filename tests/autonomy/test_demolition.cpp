@@ -180,15 +180,16 @@ class FaultyRobot : public autonomy::RobotInterface {
 TEST_CASE("degraded snapshots are retaken before a push: an odometry jump along the wall and a person in view",
           "[autonomy][loop][faults]") {
   autonomy::SimRobotParams sp;
-  sp.seed = 1;
+  sp.seed = 2;
   autonomy::SimRobot sim(sp);
-  // After the approach (3 moves): a person in the snapshot after the 6th move, and from the 7th on the
-  // odometry off by 8 cm along the wall. The 7th is a relocation whose registration is lost; on most other
-  // moves the registration alone takes the jump out (jumps from the 6th to the 14th move: the relocations
-  // keep 1 cm and 1 deg on every one), so this one tests the odometry's check.
-  FaultyRobot robot(sim, 7, Eigen::Vector3d(0.08, 0, 0), 6);
+  // After the approach (3 moves): a person in the snapshot after the 6th move, and from the 6th on the
+  // odometry off by 8 cm along the wall. On seed 2 the 6th is a relocation whose registration is lost; on
+  // most other moves the registration alone takes the jump out (seeds 1-3, jumps from the 6th to the 14th
+  // move, session 19: the odometry's check was needed only for the 6th on seeds 2 and 3; the relocations
+  // kept 1 cm on every one), so this one tests the odometry's check. Seed 1's 7th until session 18.
+  FaultyRobot robot(sim, 6, Eigen::Vector3d(0.08, 0, 0), 6);
   autonomy::DemolitionParams dp;
-  dp.seed = 1;
+  dp.seed = 2;
   const Run r = runLoop(robot, sim, dp);
   const autonomy::DemolitionReport& rep = r.report;
   const autonomy::DemolitionSummary& s = r.summary;
@@ -448,12 +449,12 @@ TEST_CASE("late in the task a re-survey the reference no longer registers is reg
   // ended lost. Registered to the last frame that registered (one link from the reference), the re-survey
   // becomes the new reference. Since the sub-tasks leave out contacts known gone, none of the mock-up's seeds
   // 1-10 needs it with the defaults; with no dead-reckoned relocation allowed (every relocation that does not
-  // register re-surveys), seed 12 does (of seeds 1-12 the only one since the survey's extra tube looks and
-  // the approach's wall extent, session 18; seed 8 until then). Asserted: the run ends done, and the relocations after it keep the
+  // register re-surveys), seed 9 does (of seeds 1-10 the only one since session 19's reach next to a
+  // horizontal tube; seed 12 in session 18, seed 8 until then). Asserted: the run ends done, and the relocations after it keep the
   // mock-up's 1 cm and 1 deg (ground truth), so the chained reference is right, not merely accepted. A change
   // that makes this re-survey register without the fallback must move the test to a case that still needs it.
   autonomy::SimRobotParams sp;
-  sp.seed = 12;
+  sp.seed = 9;
   autonomy::DemolitionParams dp;
   dp.max_dead_reckoned = 0;
   const Run r = runOn(sp, dp);
@@ -467,3 +468,4 @@ TEST_CASE("late in the task a re-survey the reference no longer registers is reg
   CHECK(r.summary.relocate_true_error_max_deg <= 1.0);
   CHECK(r.summary.demolished_bricks == r.summary.removable_bricks);
 }
+
