@@ -26,6 +26,15 @@ test::UnitScene wallWithTubes() {
   s.cylinders = {v, h};
   return s;
 }
+// A fitted cylinder on the true tube: its axis within axis_m of the true one, within 3 deg, the radius
+// within radius_m.
+bool onTube(const Obstacle& o, const Cylinder& truth, double axis_m, double radius_m) {
+  if (o.type != Obstacle::Type::Cylinder) return false;
+  const Eigen::Vector3d q = o.cylinder.point - truth.point;
+  const double axis = (q - truth.direction * truth.direction.dot(q)).norm();
+  const double ang = std::acos(std::min(1.0, std::abs(o.cylinder.direction.dot(truth.direction)))) * 180 / M_PI;
+  return axis < axis_m && ang < 3 && std::abs(o.cylinder.radius - truth.radius) < radius_m;
+}
 }  // namespace
 
 TEST_CASE("least squares recovers a noisy tube's radius within 1 mm and its axis within 2 mm", "[primitives]") {
@@ -72,11 +81,7 @@ TEST_CASE("obstacle matching finds the two tubes on a wall as cylinders with the
   for (const auto& truth : scene.cylinders) {
     bool found = false;
     for (const auto& o : obstacles) {
-      if (o.type != Obstacle::Type::Cylinder) continue;
-      const Eigen::Vector3d q = o.cylinder.point - truth.point;
-      const double axis = (q - truth.direction * truth.direction.dot(q)).norm();
-      const double ang = std::acos(std::min(1.0, std::abs(o.cylinder.direction.dot(truth.direction)))) * 180 / M_PI;
-      if (axis < 0.005 && ang < 3 && std::abs(o.cylinder.radius - truth.radius) < 0.002) {
+      if (onTube(o, truth, 0.005, 0.002)) {
         found = true;
         // The visible extent along the axis: the scene's length, to a couple of pixel footprints.
         REQUIRE(o.cylinder.length == Approx(truth.length).margin(0.02));
@@ -110,14 +115,8 @@ TEST_CASE("obstacle matching splits tubes that cross into one cylinder each", "[
   const auto obstacles = fitObstacles(view, labels);
   for (const auto& truth : s.cylinders) {
     bool found = false;
-    for (const auto& o : obstacles) {
-      if (o.type != Obstacle::Type::Cylinder) continue;
-      const Eigen::Vector3d q = o.cylinder.point - truth.point;
-      const double axis = (q - truth.direction * truth.direction.dot(q)).norm();
-      const double ang = std::acos(std::min(1.0, std::abs(o.cylinder.direction.dot(truth.direction)))) * 180 / M_PI;
-      // The radius to 3 mm: at 1.2 m a 1 cm tube is 6-7 pixels across, and the crossings take part of its flanks.
-      found = found || (axis < 0.006 && ang < 3 && std::abs(o.cylinder.radius - truth.radius) < 0.003);
-    }
+    // The radius to 3 mm: at 1.2 m a 1 cm tube is 6-7 pixels across, and the crossings take part of its flanks.
+    for (const auto& o : obstacles) found = found || onTube(o, truth, 0.006, 0.003);
     INFO("tube of radius " << truth.radius << " along " << truth.direction.transpose() << "; " << obstacles.size()
                            << " obstacles fitted");
     CHECK(found);
