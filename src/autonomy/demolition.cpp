@@ -1755,7 +1755,8 @@ struct DemolitionLoop::Impl {
       pass_rejections.clear();
       const std::vector<Subtask> tasks = plan(wf.along(baseEstimate(last).translation()));
       int pushed_this_pass = 0;
-      bool uncertain_this_pass = false;  // a sub-task worked from a pose with an error bound (dead-reckoned)
+      // A sub-task worked from a pose with an error bound: dead-reckoned, or closed in on odometry.
+      bool uncertain_this_pass = false;
       for (const Subtask& t : tasks) {
         SubtaskLog slog;
         slog.index = int(rep.subtasks.size());
@@ -1953,7 +1954,7 @@ struct DemolitionLoop::Impl {
         }
       }
       if (pushed_this_pass == 0 && uncertain_this_pass) {
-        // Nothing pushed, but some of it was judged from a dead-reckoned pose, whose error bound keeps the
+        // Nothing pushed, but some of it was judged from a pose with an error bound, which keeps the
         // tool off everything near a tube: that is no proof that nothing is left (mock-up seed 13: a side of
         // the wall worked from two dead-reckoned poses rejected 26 of 27 contacts, and the run ended done
         // with 14 bricks there standing). A re-survey gives a registered pose; then one more pass.
@@ -1964,7 +1965,7 @@ struct DemolitionLoop::Impl {
           dead_reckoned_in_a_row = 0;
           continue;
         }
-        if (!why.empty()) stop_note = " (the last pass was judged from dead-reckoned poses; " + why + ")";
+        if (!why.empty()) stop_note = " (the last pass was judged from poses with an error bound; " + why + ")";
       }
       if (pushed_this_pass == 0) break;
     }

@@ -340,8 +340,9 @@ std::vector<Obstacle> fitObstacles(const ScanView& view, const LabelImage& label
           needed = std::max(p.ransac_min_iterations, std::min(no_tube, static_cast<int>(std::min(n, 1e6))));
         }
       }
-      // Far from a tube even by the crossing rule below: skip the refinement.
-      if (best_count < std::min(min_support / 2, kCrossingSupport * p.min_cluster_points)) break;
+      // Far from a tube even by the crossing rule below: skip the refinement (and the model, below).
+      const std::size_t min_crossing = std::min(min_support / 2, kCrossingSupport * p.min_cluster_points);
+      if (best_count < min_crossing) break;
       // Least squares on the consensus set, twice with re-collection (the sample's radius is noisy).
       std::vector<Eigen::Vector3d> in;
       std::vector<int> in_idx;
@@ -360,9 +361,7 @@ std::vector<Obstacle> fitObstacles(const ScanView& view, const LabelImage& label
       }
       // Judged on the refined model's support, the set that is reported: noisy normals (stereo, grazing
       // views) cut the normal-checked consensus of even the right model well below the surface's share.
-      if (in.size() < std::min(min_support / 2, kCrossingSupport * p.min_cluster_points) || c.radius < p.min_radius_m ||
-          c.radius > p.max_radius_m)
-        break;
+      if (in.size() < min_crossing || c.radius < p.min_radius_m || c.radius > p.max_radius_m) break;
       fitCylinderExtent(in, c);
       // Tubes that cross (a run and the drops over it) touch in the image and make one cluster, in which no
       // tube holds the share a lone tube's cluster gives: the 1.0 x 0.6 m wall's seed 16 fitted none of its

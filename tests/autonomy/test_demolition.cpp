@@ -350,7 +350,7 @@ TEST_CASE("on a wall taller than the working view, a tilted camera or the opt-in
       // default offset one (its rod 0.15 m below the wrist) does not, so the first pushes are the ones out of
       // view. What is tested is the measurement, which does not depend on the tool.
       sp.youbot.tool.offset_m = 0.0;
-      if (mode == kTilt) sp.camera_tilt_max_deg = 27;  // the Kinect v1's motor; else a fixed mount
+      if (mode == kTilt) sp.camera_tilt_max_deg = autonomy::kKinectV1TiltRangeDeg;  // else a fixed mount
       autonomy::SimRobot robot(sp);
       autonomy::DemolitionParams dp;
       dp.seed = seed;
@@ -397,7 +397,7 @@ TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: item 8's targets, every p
   // fails here.
   const Eigen::Vector3d brick(0.10, 0.05, 0.04);
   autonomy::SimRobotParams sp = autonomy::simWall(4, 1.0, 0.6, 3, 0, &brick);
-  sp.camera_tilt_max_deg = 27;
+  sp.camera_tilt_max_deg = autonomy::kKinectV1TiltRangeDeg;
   const Run r = runOn(sp);
   const auto& s = r.summary;
   INFO(r.report.status << ": " << r.report.message);

@@ -14,6 +14,9 @@
 
 namespace demoseg::autonomy {
 
+/// The tilt motor's range either way of a Kinect v1 (its foot turns the bar +-27 deg).
+inline constexpr double kKinectV1TiltRangeDeg = 27.0;
+
 struct SimRobotParams {
   sim::MockupParams wall;
   sim::KinectParams kinect;
@@ -23,9 +26,9 @@ struct SimRobotParams {
   double start_distance_min_m = 1.2, start_distance_max_m = 2.0;
   double start_yaw_max_deg = 20, start_lateral_max_m = 0.3;
   double arm_check_step_rad = 0.005;  ///< joint-space spacing of the executed path's collision checks
-  // The Kinect v1's tilt motor (+-27 deg, camera_tilt_max_deg 27): imprecise (where it stops is the command
+  // The Kinect v1's tilt motor (+-kKinectV1TiltRangeDeg): imprecise (where it stops is the command
   // plus a 1 deg sigma), its accelerometer read at rest to 0.1 deg (sigma, a few readings averaged). 0, the
-  // default: a fixed mount, as data/mockup30 and the runs of docs/autonomy.md's tables were taken with; the
+  // default: a fixed mount, as data/mockup30 was taken with (`demoseg demolish` gives the robot its motor); the
   // tilt's reading noise alone moves a run's base estimates by a millimetre, and the loop's choices with them.
   double camera_tilt_max_deg = 0.0;
   double camera_tilt_error_deg = 1.0;

@@ -145,9 +145,9 @@ void addDemolish(CLI::App& app, Runner& run) {
     double wide_view_margin = autonomy::DemolitionParams{}.wide_view_margin_px;
     double tilt_view_margin = autonomy::DemolitionParams{}.tilt_view_margin_px;
     bool free_base = false;
-    // The youBot's Kinect v1 has its tilt motor (+-27 deg): the robot as it comes. SimRobotParams{} stays a
-    // fixed mount (the library's robot is the one its caller describes); --camera-tilt-max 0 is that mount.
-    double camera_tilt_max = 27.0;
+    // The youBot's Kinect v1 has its tilt motor: the robot as it comes. SimRobotParams{} stays a fixed mount
+    // (the library's robot is the one its caller describes); --camera-tilt-max 0 is that mount.
+    double camera_tilt_max = autonomy::kKinectV1TiltRangeDeg;
     double tool_offset = robot::ToolParams{}.offset_m;
     bool designation = false, tubes_only = false, no_step_views = false, quiet = false, ros = false;
   };
