@@ -1924,10 +1924,16 @@ struct DemolitionLoop::Impl {
               wall_before = *refit;
             }
           }
-          const change::DiffResult diff =
-              detector.run(scan_before, scanOf(after.snap.depth, after.snap.camera, T_before_after), wall_before);
+          // The courses in before's camera frame: a tube over a course hides part of its bricks from every
+          // pose at the camera's height, and the diff completes them from what it sees (docs/change.md).
+          const Pose T_cam_model = before.T_model_cam.inverse();
+          const Eigen::Vector3d up_cam = T_cam_model.linear() * wf.u;
+          const change::Courses courses{up_cam, up_cam.dot(T_cam_model * wf.o), p.brick_size_m.y()};
+          const change::DiffResult diff = detector.run(
+              scan_before, scanOf(after.snap.depth, after.snap.camera, T_before_after), wall_before, courses);
           const change::StepProgress sp = tracker->addStep(diff, before.T_model_cam);
           s.measured_area_m2 = diff.area_m2;
+          s.occlusion_fill_m2 = diff.occlusion_fill_m2;
           if (diff.area_m2 < p.failed_push_fraction * brick_face) failed.emplace_back(chosen.along_m, chosen.height_m);
           s.progress = rep.wall_area_m2 > 0 ? sp.cumulative_area_m2 / rep.wall_area_m2 : 0.0;
           s.frame_status = toString(after.result.status);

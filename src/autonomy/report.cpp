@@ -238,6 +238,7 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"retakes", st.retakes},
                         {"collision", st.collision},
                         {"measured_area_m2", st.measured_area_m2},
+                        {"occlusion_fill_m2", st.occlusion_fill_m2},
                         {"progress", st.progress}};
     if (st.base_true) j["base_true"] = pose2d(*st.base_true);
     if (st.collision) j["collision_what"] = st.collision_what;

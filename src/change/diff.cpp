@@ -69,6 +69,10 @@ void DiffParams::validate(const std::string& where) const {
     fail("alpha_m2", *alpha_m2, "alpha is a squared radius and must be > 0 m^2 (leave it empty for automatic)");
   if (max_hull_points < 100) fail("max_hull_points", static_cast<double>(max_hull_points), "must be >= 100");
   if (max_alpha_points < 100) fail("max_alpha_points", static_cast<double>(max_alpha_points), "must be >= 100");
+  if (!(std::isfinite(completion_strip_m) && completion_strip_m > 0))
+    fail("completion_strip_m", completion_strip_m, "the completion strip must be > 0 m wide");
+  if (!(std::isfinite(completion_min_visible) && completion_min_visible > 0 && completion_min_visible <= 1))
+    fail("completion_min_visible", completion_min_visible, "a fraction of the strip's course area in (0, 1]");
 }
 
 PlaneBasis::PlaneBasis(const Plane& plane) {
@@ -411,10 +415,23 @@ std::uint64_t offsetKey(std::uint64_t key, const std::array<int, 3>& d) {
 
 }  // namespace
 
-DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plane& plane) const {
+DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plane& plane,
+                               const std::optional<Courses>& courses) const {
   const auto t_start = Clock::now();
   const DiffParams& P = params_;
   DiffResult R;
+  // The courses' up direction in the plane (a wall leaning by a degree still has horizontal courses).
+  Eigen::Vector3d course_up = Eigen::Vector3d::Zero();
+  if (courses) {
+    const Eigen::Vector3d n = Plane(plane.coeffs).normal();
+    course_up = courses->up - courses->up.dot(n) * n;
+    if (!course_up.allFinite() || !(course_up.norm() > 0.5 * courses->up.norm()) || !(courses->up.norm() > 0))
+      throw ParameterError("diff: the courses' up direction must be finite and lie along the wall plane, not across it");
+    if (!(std::isfinite(courses->height_m) && courses->height_m > 0))
+      throw ParameterError("diff: the course height must be > 0 m");
+    if (!std::isfinite(courses->foot)) throw ParameterError("diff: the courses' foot must be finite");
+    course_up.normalize();
+  }
   R.before_points = countFinite(before);
   R.after_points = countFinite(after);
   if (R.before_points == 0) throw DataError("diff: the before cloud is empty (no finite point)");
@@ -827,6 +844,125 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   if (by_ray) {
     R.face_area_m2 = 0.0;
     for (const CellStat& c : cs) R.face_area_m2 += c.removed_a;
+  }
+  // 4b. Occlusion completion (docs/change.md): a foreground obstacle (a tube) hides part of a brick from the
+  // before view and the after view alike, and no pose at the camera's height sees behind it (a conduit over
+  // a course from above). A unit spans its course's height, so within one course a vertical strip of wall is
+  // one unit (or straddles a joint): the demolished fraction of what the before view sees of the strip is
+  // taken for the part an obstacle hides. Hidden: a before reading in front of the plane that the after
+  // view does not see through (an obstacle still there), whose ray meets the plane in a course.
+  if (courses && by_ray && !cs.empty()) {
+    const Eigen::Vector3d across = course_up.cross(wall.normal());
+    const double H = courses->height_m, strip = P.completion_strip_m;
+    // The rows and columns that can share a strip and a course with a region pixel: its box, widened by a
+    // course height at the nearest region pixel's depth.
+    int u0 = wB, u1 = -1, v0 = hB, v1 = -1;
+    float z_min = std::numeric_limits<float>::infinity();
+    for (std::size_t i = 0; i < B.size(); ++i) {
+      if (point_region[i] < 0) continue;
+      const int u = static_cast<int>(i) % wB, v = static_cast<int>(i) / wB;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+      z_min = std::min(z_min, (Tb_inv * B[i]).z());
+    }
+    const int pad = static_cast<int>(std::ceil(H * std::max(bufB.fx(), bufB.fy()) / std::max(0.05f, z_min))) + 2;
+    u0 = std::max(0, u0 - pad), u1 = std::min(wB - 1, u1 + pad), v0 = std::max(0, v0 - pad), v1 = std::min(hB - 1, v1 + pad);
+    // Each pixel of the box: what it shows of the wall, and the height and strip where its ray meets it.
+    enum Shows : std::uint8_t { kNothing, kIntact, kDemolished, kHidden };
+    const int bw = u1 - u0 + 1, bh = v1 - v0 + 1;
+    std::vector<Shows> shows(static_cast<std::size_t>(std::max(0, bw * bh)), kNothing);
+    std::vector<double> height(shows.size(), 0.0), along(shows.size(), 0.0);
+    for (int v = v0; v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u) {
+        const auto i = static_cast<std::size_t>(v * wB + u);
+        const auto k = static_cast<std::size_t>((v - v0) * bw + (u - u0));
+        Eigen::Vector3f p;
+        if (!finite(B[i]) || !rayPoint(u, v, p)) continue;
+        height[k] = course_up.dot(p.cast<double>()) - courses->foot;
+        along[k] = across.dot(p.cast<double>());
+        if (on_plane(i)) {
+          if (judged[i]) shows[k] = point_region[i] >= 0 && weight[i] > 0.0f ? kDemolished : kIntact;
+        } else if (wall.signedDistance(B[i].cast<double>()) > 0 && status[i] != Visibility::SeenThrough &&
+                   // a reading in front within a leaf of the foot is the floor before the wall
+                   course_up.dot(B[i].cast<double>()) - courses->foot > P.voxel_m) {
+          shows[k] = kHidden;
+        }
+      }
+    // The courses' phase, measured: the caller's foot may be off by a centimetre (a floor line seen from
+    // 1.5 m under a tilt read to half a degree), and a fill against the wrong line takes the next course's
+    // strip. The region's visible horizontal edges (a demolished reading, then within 3 px up or down the
+    // column an intact one, nothing but unjudged pixels between) lie on joints; each gives its offset from
+    // the nearest line. Rim effects pull top and bottom edges inward alike, so their median cancels them
+    // where both are seen; too few edges, or edges that disagree, and nothing is completed.
+    std::vector<double> offsets;
+    for (int u = 0; u < bw; ++u)
+      for (int v = 0; v < bh; ++v) {
+        const auto k = static_cast<std::size_t>(v * bw + u);
+        if (shows[k] != kDemolished) continue;
+        for (const int dir : {-1, 1}) {
+          for (int step = 1; step <= 4; ++step) {
+            const int vv = v + dir * step;
+            if (vv < 0 || vv >= bh) break;
+            const Shows o = shows[static_cast<std::size_t>(vv * bw + u)];
+            if (o == kNothing) continue;
+            if (o == kIntact) {
+              const double e = 0.5 * (height[k] + height[static_cast<std::size_t>(vv * bw + u)]);
+              offsets.push_back(e - H * std::round(e / H));
+            }
+            break;
+          }
+        }
+      }
+    double phase = 0;
+    bool phased = offsets.size() >= 10;
+    if (phased) {
+      std::nth_element(offsets.begin(), offsets.begin() + offsets.size() / 2, offsets.end());
+      phase = offsets[offsets.size() / 2];
+      std::vector<double> dev;
+      for (double o : offsets) dev.push_back(std::abs(o - phase));
+      std::nth_element(dev.begin(), dev.begin() + dev.size() / 2, dev.end());
+      phased = dev[dev.size() / 2] <= 0.1 * H;  // half the edges within a tenth of a course of the median
+    }
+    if (phased) R.course_phase_m = phase;
+    struct Strip {
+      double visible = 0, demolished = 0, hidden = 0;
+      std::vector<std::pair<int, double>> by_region;
+    };
+    std::unordered_map<std::uint64_t, Strip> strips;
+    for (int v = v0; phased && v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u) {
+        const auto k = static_cast<std::size_t>((v - v0) * bw + (u - u0));
+        const double h = height[k] - phase;
+        if (shows[k] == kNothing || h < 0) continue;
+        const auto i = static_cast<std::size_t>(v * wB + u);
+        Strip& st = strips[CellKey::pack(static_cast<std::int64_t>(std::floor(along[k] / strip)),
+                                         static_cast<std::int64_t>(std::floor(h / H)))];
+        const double a = footprint(u, v);
+        if (shows[k] == kHidden) {
+          st.hidden += a;
+          continue;
+        }
+        st.visible += a;
+        if (shows[k] != kDemolished) continue;
+        st.demolished += weight[i] * a;
+        auto it = std::find_if(st.by_region.begin(), st.by_region.end(), [&](const auto& e) { return e.first == point_region[i]; });
+        if (it == st.by_region.end()) st.by_region.emplace_back(point_region[i], weight[i] * a);
+        else it->second += weight[i] * a;
+      }
+    // A strip lends its fraction when it is seen over a quarter of its course and mostly went: a sliver of
+    // a region across a course line is no unit of that course.
+    const double min_visible = P.completion_min_visible * strip * H;
+    for (const auto& [key, st] : strips) {
+      if (st.hidden <= 0 || st.visible < min_visible || 2 * st.demolished < st.visible) continue;
+      const auto best = std::max_element(st.by_region.begin(), st.by_region.end(),
+                                         [](const auto& a, const auto& b) { return a.second < b.second || (a.second == b.second && a.first > b.first); });
+      R.regions[static_cast<std::size_t>(best->first)].occlusion_fill_m2 += std::min(1.0, st.demolished / st.visible) * st.hidden;
+    }
+    for (Region& reg : R.regions) {
+      reg.area_m2 += reg.occlusion_fill_m2;
+      R.area_m2 += reg.occlusion_fill_m2;
+      R.face_area_m2 += reg.occlusion_fill_m2;
+      R.occlusion_fill_m2 += reg.occlusion_fill_m2;
+    }
   }
   R.stages_ms["area"] = msSince(t);
 

@@ -8,7 +8,7 @@ namespace demoseg::change {
 
 #define DEMOSEG_CHANGE_INSTANTIATE(PointT)                                                                    \
   template Scan toScan<PointT>(const pcl::PointCloud<PointT>::ConstPtr&, const Pose&, const std::string&); \
-  template DiffResult ChangeDetector::run<PointT>(const DiffInput<PointT>&) const;
+  template DiffResult ChangeDetector::run<PointT>(const DiffInput<PointT>&, const std::optional<Courses>&) const;
 
 DEMOSEG_CHANGE_INSTANTIATE(pcl::PointXYZ)
 DEMOSEG_CHANGE_INSTANTIATE(pcl::PointXYZRGB)

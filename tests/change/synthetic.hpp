@@ -31,6 +31,9 @@ struct Ball {
 struct Pillar {  // vertical (y) cylinder obstacle
   double x, z, r;
 };
+struct Rail {  // horizontal (x) cylinder obstacle: a conduit run along a course
+  double y, z, r;
+};
 
 class SyntheticWall {
  public:
@@ -41,6 +44,7 @@ class SyntheticWall {
   std::vector<Box> boxes;     ///< removed material
   std::vector<Ball> balls;    ///< removed material
   std::vector<Pillar> pillars;
+  std::vector<Rail> rails;
 
   /// True wall plane in the world frame, normal toward the camera.
   Plane plane() const { return Plane(Eigen::Vector3d(0, 0, -1), wall_z); }
@@ -76,6 +80,16 @@ class SyntheticWall {
       const double a = dir.x() * dir.x() + dir.z() * dir.z();
       const double b = 2 * ((o.x() - p.x) * dir.x() + (o.z() - p.z) * dir.z());
       const double c = (o.x() - p.x) * (o.x() - p.x) + (o.z() - p.z) * (o.z() - p.z) - p.r * p.r;
+      const double disc = b * b - 4 * a * c;
+      if (disc >= 0) {
+        const double s = (-b - std::sqrt(disc)) / (2 * a);
+        if (s > 0) best = std::min(best, s);
+      }
+    }
+    for (const auto& p : rails) {  // (y - py)^2 + (z - pz)^2 = r^2
+      const double a = dir.y() * dir.y() + dir.z() * dir.z();
+      const double b = 2 * ((o.y() - p.y) * dir.y() + (o.z() - p.z) * dir.z());
+      const double c = (o.y() - p.y) * (o.y() - p.y) + (o.z() - p.z) * (o.z() - p.z) - p.r * p.r;
       const double disc = b * b - 4 * a * c;
       if (disc >= 0) {
         const double s = (-b - std::sqrt(disc)) / (2 * a);

@@ -111,6 +111,85 @@ TEST_CASE("a moving camera with the true transform measures the same brick withi
   CHECK(r2.area_m2 == Approx(0.07 * 0.045).epsilon(0.05));
 }
 
+namespace {
+// Courses of 5 cm (the 1.0 x 0.6 m wall's bricks) with the wall's foot at y = 0.30 (the world's y points
+// down): course k spans y in [0.25 - 0.05 k, 0.30 - 0.05 k].
+Courses fiveCmCourses() { return {Eigen::Vector3d(0, -1, 0), -0.30, 0.05}; }
+// The brick of course 2 (y 0.15-0.20) at x in [-0.05, 0.05], 4 cm deep, and a 32 mm conduit 2 cm in front
+// of the wall along the course above it: its underside hides the brick's top from a camera above.
+Box course2Brick() { return {Eigen::Vector3d(-0.05, 0.15, 1.0), Eigen::Vector3d(0.05, 0.20, 1.04)}; }
+}  // namespace
+
+TEST_CASE("a brick a conduit partly hides is completed to its course, and nothing else is", "[change][area][occlusion]") {
+  SyntheticWall before, after;
+  before.rails = after.rails = {{0.14, 0.98, 0.016}};
+  after.boxes = {course2Brick()};
+  const double truth = 0.10 * 0.05;
+  // What the camera at the origin cannot see of the brick: down to where its ray tangent to the conduit's
+  // underside meets the wall. A ray y = k z touches the circle (y - 0.14)^2 + (z - 0.98)^2 = r^2 when
+  // |k 0.98 - 0.14| / sqrt(1 + k^2) = r; the lower root, at z = 1, is the hidden band's lower edge.
+  const double r = 0.016, yc = 0.14, zc = 0.98;
+  const double A = zc * zc - r * r, Bq = -2 * zc * yc, C = yc * yc - r * r;
+  const double k = (-Bq + std::sqrt(Bq * Bq - 4 * A * C)) / (2 * A);
+  const double visible = 0.10 * (0.20 - k * 1.0);
+  REQUIRE(visible / truth == Approx(0.82).margin(0.03));  // the setup hides ~18 % of the brick
+  const auto plain = diffPair(before, after, Pose::Identity(), Pose::Identity());
+  INFO("without courses " << plain.area_m2 * 1e4 << " cm^2, visible " << visible * 1e4 << " cm^2");
+  REQUIRE(plain.regions.size() == 1);
+  // 4 %: the rim tolerance of the first test, plus the pocket's floor that a ray grazes within the 5 mm
+  // see-through tolerance at its bottom edge (1 mm of 50 at this 1 in 5 slope).
+  CHECK(plain.area_m2 == Approx(visible).epsilon(0.04));
+  CHECK(plain.occlusion_fill_m2 == 0.0);
+
+  DiffInput<pcl::PointXYZ> in;
+  in.before = before.cloud(Pose::Identity(), 1);
+  in.after = after.cloud(Pose::Identity(), 2);
+  in.plane = before.plane();
+  const auto done = ChangeDetector().run(in, fiveCmCourses());
+  INFO("with courses " << done.area_m2 * 1e4 << " cm^2 (fill " << done.occlusion_fill_m2 * 1e4 << " cm^2)");
+  REQUIRE(done.regions.size() == 1);
+  // The hidden band is filled to the course line and no further: the conduit also hides 2.4 cm of the
+  // intact course above, which a fill past the line would add (+50 %). 4 %: as above (the strips lend the
+  // visible part's fraction, floor graze included, to the hidden part).
+  CHECK(done.area_m2 == Approx(truth).epsilon(0.04));
+  CHECK(done.occlusion_fill_m2 == Approx(truth - visible).epsilon(0.2));
+  CHECK(done.face_area_m2 == Approx(done.area_m2).epsilon(1e-9));
+  CHECK(done.regions[0].occlusion_fill_m2 == done.occlusion_fill_m2);
+  REQUIRE(done.course_phase_m);
+  CHECK(std::abs(*done.course_phase_m) < 0.003);  // the edges' rim biases, inward at top and bottom, cancel
+
+  // A foot given 9 mm off (the loop's floor line, seen from afar under a tilt read to half a degree, is
+  // off by that much): the lines are measured on the hole's edges, and the fill is the same.
+  for (const double off : {-0.009, 0.009}) {
+    Courses shifted = fiveCmCourses();
+    shifted.foot += off;
+    const auto moved = ChangeDetector().run(in, shifted);
+    INFO("foot off by " << off * 1e3 << " mm: " << moved.area_m2 * 1e4 << " cm^2");
+    REQUIRE(moved.course_phase_m);
+    CHECK(*moved.course_phase_m == Approx(-off).margin(0.003));
+    CHECK(moved.area_m2 == Approx(truth).epsilon(0.04));
+  }
+
+  // The conduit over intact courses (course 3's top) while the brick of course 1 goes: nothing to complete.
+  after.boxes = {{Eigen::Vector3d(-0.05, 0.20, 1.0), Eigen::Vector3d(0.05, 0.25, 1.04)}};
+  before.rails = after.rails = {{0.09, 0.98, 0.016}};
+  in.before = before.cloud(Pose::Identity(), 1);
+  in.after = after.cloud(Pose::Identity(), 2);
+  for (const double off : {0.0, -0.009, 0.009}) {
+    Courses shifted = fiveCmCourses();
+    shifted.foot += off;
+    const auto apart = ChangeDetector().run(in, shifted);
+    INFO("foot off by " << off * 1e3 << " mm: " << apart.area_m2 * 1e4 << " cm^2");
+    CHECK(apart.occlusion_fill_m2 == 0.0);
+    CHECK(apart.area_m2 == Approx(truth).epsilon(0.04));
+  }
+
+  // Degenerate courses are an error, not a silent fill.
+  const Courses along_normal{Eigen::Vector3d(0, 0, 1), 0.0, 0.05}, flat{Eigen::Vector3d(0, -1, 0), 0.0, 0.0};
+  CHECK_THROWS_WITH(ChangeDetector().run(in, along_normal), Catch::Contains("up direction"));
+  CHECK_THROWS_WITH(ChangeDetector().run(in, flat), Catch::Contains("course height"));
+}
+
 TEST_CASE("unorganized clouds (z-buffered) give the organized result within 5 %", "[change][unorganized]") {
   SyntheticWall before, after;
   after.boxes = {brick(-0.03, -0.02)};

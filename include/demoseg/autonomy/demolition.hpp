@@ -275,6 +275,8 @@ struct StepLog {
   bool collision = false;
   std::string collision_what;
   double measured_area_m2 = 0;
+  /// Of measured_area_m2, what the diff completed behind a tube from the courses (DiffResult::occlusion_fill_m2).
+  double occlusion_fill_m2 = 0;
   /// The push was measured from a backed-off pose (wide_view_margin_px): its standoff, else 0.
   double measured_standoff_m = 0;
   /// The camera's tilt (its sensor's reading, deg) for the push's before and after snapshots.

@@ -71,6 +71,14 @@ struct DiffParams {
   int min_relevel_cells = 40;
   /// Width of that ring in 2.5D cells, outside the farthest the sub-threshold margin may grow. >= 1
   int relevel_ring_cells = 6;
+  /// Occlusion completion (only when the wall's courses are given to ChangeDetector::run, organized scans):
+  /// the wall is cut into vertical strips this wide within each course; a strip whose visible face is at
+  /// least `completion_min_visible` of its course area lends its demolished fraction to the part of it that
+  /// a foreground obstacle hides from the before view (docs/change.md). Narrower than any joint spacing, so
+  /// a strip is one unit of the course or straddles one joint. > 0
+  double completion_strip_m = 0.005;
+  /// (0, 1]: below it a strip is too little seen for its fraction to stand for the hidden rest.
+  double completion_min_visible = 0.25;
   HullMode hull = HullMode::Both;
   /// Alpha (squared radius, m^2) of the concave hull; empty = automatic per region (docs/change.md). > 0
   std::optional<double> alpha_m2;
@@ -113,6 +121,9 @@ struct Region {
   double relevel_offset_m = 0.0;
   double relevel_tilt = 0.0;
   double relevel_rms_m = 0.0;                         ///< RMS of the ring's residuals after the fit (m)
+  /// Of area_m2, the part inferred behind foreground obstacles from the courses (occlusion completion;
+  /// 0 without courses): the before view never saw it.
+  double occlusion_fill_m2 = 0.0;
 };
 
 /// A wall-plane cell (voxel_m x voxel_m, in the plane basis of `PlaneBasis`) with its demolished fraction;
@@ -132,6 +143,11 @@ struct DiffResult {
   /// earlier push moved back) left the face in an earlier step and is not in it. Organized scans only
   /// (pixel footprints); -1 for unorganized ones.
   double face_area_m2 = -1.0;
+  /// Of area_m2 (and face_area_m2), the part inferred behind foreground obstacles (Region::occlusion_fill_m2).
+  double occlusion_fill_m2 = 0.0;
+  /// With courses: how far the course lines lie above the given ones (m), measured on the regions' visible
+  /// horizontal edges; empty when too few edges agree, and then nothing is completed.
+  std::optional<double> course_phase_m;
   std::vector<Region> regions;
   double volume_convex_m3 = 0.0;   ///< sums over regions (0 when the hull mode skips it)
   double volume_concave_m3 = 0.0;
@@ -156,6 +172,16 @@ struct DiffResult {
   std::map<std::string, double> stages_ms;
 };
 const char* toString(DiffResult::Status s);
+
+/// A masonry wall's horizontal courses, in the diff's common (before) frame: every unit spans its course's
+/// height, so a unit that is gone over the visible part of its height is gone over the hidden part too.
+/// That lets the diff complete a region behind a tube that hides part of a brick from the camera (a
+/// horizontal conduit over a course, a vertical one's end), where no view from the robot's camera height sees.
+struct Courses {
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();  ///< up along the wall (projected onto its plane by the diff)
+  double foot = 0.0;                             ///< up . p of the bottom of the lowest course (m)
+  double height_m = 0.0;                         ///< course height (m), > 0
+};
 
 /// A frame's points in its own sensor frame (NaN = no reading) with the sensor's pose in the common frame.
 /// Organized scans (width*height == points.size(), height > 1) are treated as depth images; others are
@@ -190,10 +216,13 @@ class ChangeDetector {
   explicit ChangeDetector(DiffParams params = {});
   const DiffParams& params() const { return params_; }
 
+  /// `courses` (in before's frame): see the Scan overload.
   template <typename PointT>
-  DiffResult run(const DiffInput<PointT>& input) const;
-  /// The same on scans already in one common (before) frame.
-  DiffResult run(const Scan& before, const Scan& after, const Plane& plane) const;
+  DiffResult run(const DiffInput<PointT>& input, const std::optional<Courses>& courses = std::nullopt) const;
+  /// The same on scans already in one common (before) frame. With `courses`, regions are completed behind
+  /// foreground obstacles (DiffParams::completion_strip_m); throws ParameterError if they are degenerate.
+  DiffResult run(const Scan& before, const Scan& after, const Plane& plane,
+                 const std::optional<Courses>& courses = std::nullopt) const;
 
  private:
   DiffParams params_;

@@ -41,10 +41,10 @@ Scan toScan(const typename pcl::PointCloud<PointT>::ConstPtr& cloud, const Pose&
 }
 
 template <typename PointT>
-DiffResult ChangeDetector::run(const DiffInput<PointT>& input) const {
+DiffResult ChangeDetector::run(const DiffInput<PointT>& input, const std::optional<Courses>& courses) const {
   const Scan before = toScan<PointT>(input.before, Pose::Identity(), "diff: before cloud");
   const Scan after = toScan<PointT>(input.after, input.T_before_after, "diff: after cloud");
-  return run(before, after, input.plane);
+  return run(before, after, input.plane, courses);
 }
 
 }  // namespace demoseg::change
