@@ -852,6 +852,7 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
   // taken for the part an obstacle hides. Hidden: a before reading in front of the plane that the after
   // view does not see through (an obstacle still there), whose ray meets the plane in a course.
   if (courses && by_ray && !cs.empty()) {
+    const auto t_completion = Clock::now();
     const Eigen::Vector3d across = course_up.cross(wall.normal());
     const double H = courses->height_m, strip = P.completion_strip_m;
     // The rows and columns that can share a strip and a course with a region pixel: its box, widened by a
@@ -963,6 +964,7 @@ DiffResult ChangeDetector::run(const Scan& before, const Scan& after, const Plan
       R.face_area_m2 += reg.occlusion_fill_m2;
       R.occlusion_fill_m2 += reg.occlusion_fill_m2;
     }
+    R.stages_ms["completion"] = msSince(t_completion);
   }
   R.stages_ms["area"] = msSince(t);
 
