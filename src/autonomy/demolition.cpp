@@ -244,6 +244,7 @@ void DemolitionParams::validate() const {
   if (max_degraded_retakes < 0 || max_degraded_retakes > 100) fail("max_degraded_retakes must be in [0, 100]");
   if (!(wide_view_margin_px < 200)) fail("wide_view_margin_px must be < 200 (negative: off)");
   if (!(tilt_view_margin_px < 200)) fail("tilt_view_margin_px must be < 200 (negative: off)");
+  if (!(face_refit_threshold_m > 0 && std::isfinite(face_refit_threshold_m))) fail("face_refit_threshold_m must be > 0");
 }
 
 struct DemolitionLoop::Impl {
@@ -1914,9 +1915,16 @@ struct DemolitionLoop::Impl {
           Plane wall_before = plane0.transformed(before.T_model_cam.inverse());
           // A dead-reckoned pose is off by millimetres along the wall's normal (5-6 mm on the mock-up's
           // wall end), and the diff judges every reading against this plane: pushes there measured 7-13 %
-          // short. The face around the push is intact and planar, so the plane is re-fitted to it.
-          if (before.dead_reckoned) {
-            if (const auto refit = refitFacePlane(scan_before.points, wall_before)) {
+          // short. The face around the push is intact and planar, so the plane is re-fitted to it. A
+          // registered pose's plane is kept unless the face departs from it where the push is measured.
+          if (const auto refit = refitFacePlane(scan_before.points, wall_before)) {
+            const Pose T_cam_model = before.T_model_cam.inverse();
+            double off = 0;
+            for (const Eigen::Vector3d& q : pushRegion(chosen)) {
+              const Eigen::Vector3d at = T_cam_model * q;
+              off = std::max(off, std::abs(refit->signedDistance(at) - wall_before.signedDistance(at)));
+            }
+            if (before.dead_reckoned || off > p.face_refit_threshold_m) {
               s.plane_refit = true;
               s.plane_refit_angle_deg = planeAngle(*refit, wall_before) * 180.0 / M_PI;
               const Eigen::Vector3d at = before.T_model_cam.inverse() * chosen.point;  // the contact, before camera

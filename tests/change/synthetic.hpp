@@ -76,26 +76,18 @@ class SyntheticWall {
   /// Parameter s along o + s*dir of the first surface, if any.
   std::optional<double> trace(const Eigen::Vector3d& o, const Eigen::Vector3d& dir) const {
     double best = std::numeric_limits<double>::infinity();
-    for (const auto& p : pillars) {  // (x - px)^2 + (z - pz)^2 = r^2
-      const double a = dir.x() * dir.x() + dir.z() * dir.z();
-      const double b = 2 * ((o.x() - p.x) * dir.x() + (o.z() - p.z) * dir.z());
-      const double c = (o.x() - p.x) * (o.x() - p.x) + (o.z() - p.z) * (o.z() - p.z) - p.r * p.r;
+    // An infinite cylinder along one axis: (o_a + s d_a - c_a)^2 + (o_z + s d_z - c_z)^2 = r^2, near root.
+    auto cylinder = [&](double oa, double da, double ca, double cz, double r) {
+      const double a = da * da + dir.z() * dir.z();
+      const double b = 2 * ((oa - ca) * da + (o.z() - cz) * dir.z());
+      const double c = (oa - ca) * (oa - ca) + (o.z() - cz) * (o.z() - cz) - r * r;
       const double disc = b * b - 4 * a * c;
-      if (disc >= 0) {
-        const double s = (-b - std::sqrt(disc)) / (2 * a);
-        if (s > 0) best = std::min(best, s);
-      }
-    }
-    for (const auto& p : rails) {  // (y - py)^2 + (z - pz)^2 = r^2
-      const double a = dir.y() * dir.y() + dir.z() * dir.z();
-      const double b = 2 * ((o.y() - p.y) * dir.y() + (o.z() - p.z) * dir.z());
-      const double c = (o.y() - p.y) * (o.y() - p.y) + (o.z() - p.z) * (o.z() - p.z) - p.r * p.r;
-      const double disc = b * b - 4 * a * c;
-      if (disc >= 0) {
-        const double s = (-b - std::sqrt(disc)) / (2 * a);
-        if (s > 0) best = std::min(best, s);
-      }
-    }
+      if (disc < 0) return;
+      const double s = (-b - std::sqrt(disc)) / (2 * a);
+      if (s > 0) best = std::min(best, s);
+    };
+    for (const auto& p : pillars) cylinder(o.x(), dir.x(), p.x, p.z, p.r);
+    for (const auto& p : rails) cylinder(o.y(), dir.y(), p.y, p.z, p.r);
     if (dir.z() > 0) {
       double s = (wall_z - o.z()) / dir.z();
       // Walk out of the removed solids the ray is in; convex solids, so each exit is one solve.

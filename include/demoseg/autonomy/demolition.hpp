@@ -165,6 +165,12 @@ struct DemolitionParams {
   double normal_error_m = 0.008;
   double max_approach_deviation_deg = 25;  ///< sideways, off joint 1's axis
   double failed_push_fraction = 0.2;     ///< a push measured below this fraction of a brick face removed nothing
+  /// A registered pose off by a few tenths of a degree puts the propagated plane millimetres off the face at
+  /// a push far from the view's centre (the top course, seen tilted up: 1 cm on the 1.0 x 0.6 m wall's seed 1,
+  /// where the face read as in front of the plane and counted twice). When the face re-fitted in the before
+  /// view departs from it by more than this at a corner of what the push may take, the diff uses the face
+  /// (dead-reckoned poses always do). Half the diff's 5 mm see-through floor. > 0
+  double face_refit_threshold_m = 0.0025;
   /// Opt-in (off by default, see docs/autonomy.md): a push whose brick, its neighbours in the course and
   /// the course above (what the push may take or make fall) are not all this many pixels inside the working
   /// pose's view is measured from farther back: before and after snapshots from a pose backed off along the
