@@ -7,6 +7,7 @@ add_library(demoseg_autonomy
   sim_robot.cpp
   report.cpp
   designation.cpp
+  landmarks.cpp
 )
 add_library(demoseg::autonomy ALIAS demoseg_autonomy)
 set_target_properties(demoseg_autonomy PROPERTIES EXPORT_NAME autonomy OUTPUT_NAME demoseg_autonomy

@@ -245,6 +245,7 @@ void DemolitionParams::validate() const {
   if (!(wide_view_margin_px < 200)) fail("wide_view_margin_px must be < 200 (negative: off)");
   if (!(tilt_view_margin_px < 200)) fail("tilt_view_margin_px must be < 200 (negative: off)");
   if (!(face_refit_threshold_m > 0 && std::isfinite(face_refit_threshold_m))) fail("face_refit_threshold_m must be > 0");
+  tube_check_params.validate();
 }
 
 struct DemolitionLoop::Impl {
@@ -269,6 +270,9 @@ struct DemolitionLoop::Impl {
   double tilt_cmd = 0;       // the tilt last commanded
   bool tilt_moved = false;   // commanded since the last snapshot: the camera moved though the base did not
   Pose T_model_base_survey = Pose::Identity();  // where the survey was taken from
+  // Ground truth only (logTruth): the model frame in the world, through the survey's true base pose.
+  Pose T_world_model_truth = Pose::Identity();
+  DemolitionReport* report = nullptr;  // run()'s, for the tube check's counters
   bool surveyed = false;                         // T_model_base_survey is set: the floor is known
   // The frame the propagator started on (the survey, a re-survey). Views with the camera tilted go to a
   // second propagator started on the same frame: their poses come from the base's and the tilt's, and their
@@ -527,6 +531,47 @@ struct DemolitionLoop::Impl {
   // wall), or tilted beyond what a flat floor and the mount allow. It is no pose to work from: on that
   // wall's seed 8 one was 118 mm up, and the re-survey two relocations later did not register. The frame is
   // then taken as lost (dead-reckoned, flagged, toward max_dead_reckoned), with why in its message.
+  // The tube check (landmarks.hpp) of a pose `T_model_cam` registration gave a moved frame: the pose, moved
+  // along the wall when the tubes the survey fitted show it slid, or nothing when they contradict it and no
+  // shift explains them. `what` names the registration in the report's events.
+  // `refine`: a consistent pose is refined along the wall on the tubes too (registrations to the reference,
+  // whose along-wall error is the weak one; not the same-pose pairs, whose poses are meant to be their
+  // anchor's).
+  std::optional<Pose> onTubes(const Frame& f, const Pose& T_model_cam, const char* what, bool refine) const {
+    if (!p.tube_check || tubes.empty() || !surveyed) return T_model_cam;
+    Frame probe = f;
+    setMovedPose(probe, T_model_cam);  // the pose as it would be used: on the survey's floor
+    std::vector<robot::Capsule> caps;
+    for (const Cylinder& c : tubes) caps.push_back(robot::capsuleOf(c));
+    const TubeVerdict v =
+        verifyOnTubes(f.snap.depth, f.snap.camera, probe.T_model_cam, caps, wf.e, p.tube_check_params, refine);
+    Pose shift = Pose::Identity();
+    shift.translation() = -v.shift_m * wf.e;
+    if (v.consistent) {
+      if (v.refined && report) {
+        ++report->tube_refined;
+        report->tube_refine_abs_m.push_back(std::abs(v.shift_m));
+      }
+      return shift * T_model_cam;
+    }
+    char buf[320];
+    if (v.relocalised) {
+      std::snprintf(buf, sizeof buf,
+                    "%s: %d of %d samples on the tubes' axes saw past them; re-localised %.0f mm along the wall on "
+                    "the tubes (%d of %d then)",
+                    what, v.at_pose.contradict, v.at_pose.evaluable(), 1e3 * v.shift_m, v.at_shift.contradict,
+                    v.at_shift.evaluable());
+      if (report) ++report->tube_relocalised, report->tube_events.push_back(buf);
+      return shift * T_model_cam;
+    }
+    std::snprintf(buf, sizeof buf,
+                  "%s: %d of %d samples on the tubes' axes saw past them and no shift along the wall within %.0f mm "
+                  "explains them: not a pose to work from",
+                  what, v.at_pose.contradict, v.at_pose.evaluable(), 1e3 * p.tube_check_params.search_m);
+    if (report) ++report->tube_rejected, report->tube_events.push_back(buf);
+    return std::nullopt;
+  }
+
   void rejectOffFloor(Frame& f) const {
     Frame probe = f;
     setMovedPose(probe, T_model_ref * f.result.pose);
@@ -557,17 +602,23 @@ struct DemolitionLoop::Impl {
     f.result = propagatorNow().process(f.snap.depth, f.snap.camera, f.snap.odometry_camera, f.snap.time_s);
     f.dead_reckoned = false;
     if (moved && !by_odometry && surveyed && p.base_on_floor && f.result.status != FrameStatus::Lost) rejectOffFloor(f);
+    std::optional<Pose> checked;
     if (!moved) {
       // The base stands where it stood. The camera too, unless the tilt motor moved it: then the base's pose
       // and the tilt the sensor reads now (the motor stops where it does, not at the command).
       f.T_model_base = baseEstimate(prev);
       f.T_model_cam = tilt_moved ? *f.T_model_base * mount(f.snap) : prev.T_model_cam;
       f.dead_reckoned = prev.dead_reckoned;
-    } else if (f.result.status != FrameStatus::Lost && !by_odometry) {
-      setMovedPose(f, T_model_ref * f.result.pose);
+    } else if (f.result.status != FrameStatus::Lost && !by_odometry &&
+               (checked = onTubes(f, T_model_ref * f.result.pose, "relocation", true))) {
+      setMovedPose(f, *checked);
       pose_margin_m = 0;
       if (f.result.status == FrameStatus::Ok) last_registered = f;
     } else {
+      if (f.result.status != FrameStatus::Lost && !by_odometry) {
+        f.result.status = FrameStatus::Lost;
+        f.result.message = report && !report->tube_events.empty() ? report->tube_events.back() : "the tube check";
+      }
       if (!by_odometry) *why = f.result.message;
       setMovedPose(f, prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera));
       f.dead_reckoned = !by_odometry || prev.dead_reckoned;
@@ -657,6 +708,7 @@ struct DemolitionLoop::Impl {
       throw DataError("the survey's wall plane is not the one the approach aligned to");
     }
     T_model_base_survey = mount(f.snap).inverse();
+    if (truth) T_world_model_truth = truth->trueBase() * T_model_base_survey.inverse();
     surveyed = true;
     wf = WallFrame(plane0, T_model_base_survey);
     for (const Obstacle& o : prop.worldObstacles()) {
@@ -1560,8 +1612,9 @@ struct DemolitionLoop::Impl {
       move(inc);
       perceive(last, true, why);
       log.retakes += retakeIfNeeded(last, true, why);
-      if (const std::optional<Pose> T = pairPose(anchor, last)) {
-        repose(last, anchor.T_model_cam * *T, anchor.dead_reckoned, true);
+      const std::optional<Pose> T = pairPose(anchor, last);
+      if (const std::optional<Pose> Tc = T ? onTubes(last, anchor.T_model_cam * *T, "return from a wide view", false) : T) {
+        repose(last, *Tc, anchor.dead_reckoned, true);
         continue;
       }
       if (registered(last)) continue;
@@ -1628,8 +1681,9 @@ struct DemolitionLoop::Impl {
       if (!T) {
         if (const std::optional<Pose> back = pairPose(last, *last_registered)) T = back->inverse();
       }
-      if (T) {
-        repose(last, last_registered->T_model_cam * *T, false, true);
+      const std::optional<Pose> Tc = T ? onTubes(last, last_registered->T_model_cam * *T, "re-survey chain", true) : T;
+      if (Tc) {
+        repose(last, *Tc, false, true);
         *chained = true;
       }
     }
@@ -1699,6 +1753,8 @@ struct DemolitionLoop::Impl {
     const Plane tp = truth->trueWallPlane().transformed(truth->trueBase().inverse());
     log.true_error_m = std::abs(tp.signedDistance(Eigen::Vector3d::Zero()) - t.standoff);
     log.true_error_deg = std::abs(std::atan2(-tp.normal().x(), -tp.normal().z())) / kDeg;
+    const Pose err = truth->trueBase().inverse() * T_world_model_truth * baseEstimate(last);
+    log.true_along_error_m = std::abs(err.translation().x());
   }
   // A close standoff (DemolitionParams::close_standoffs_m): relocate to the nearest of the others, then
   // drive the last few centimetres straight in on odometry. From 0.62 m the camera is 0.52 m from the wall
@@ -1728,6 +1784,7 @@ struct DemolitionLoop::Impl {
   // Fills `rep` as it goes, so that a robot failing mid-run (an Error from the RobotInterface) leaves the
   // steps done so far in the report.
   DemolitionReport run(DemolitionReport& rep) {
+    report = &rep;
     if (!approach(rep)) return rep;
     try {
       survey(rep);
@@ -1885,12 +1942,13 @@ struct DemolitionLoop::Impl {
             // through the before's (odometry's, when that is dead-reckoned: the diff then re-fits its plane,
             // below); else both registered to the reference; else the working pose's pair measures.
             const std::optional<Pose> T_pair = pairPose(*wide_before, last);
-            if (T_pair) {
-              repose(last, wide_before->T_model_cam * *T_pair, wide_before->dead_reckoned, false);
+            const std::optional<Pose> T_view = T_pair ? onTubes(last, wide_before->T_model_cam * *T_pair, "wide view", false) : T_pair;
+            if (T_view) {
+              repose(last, *T_view, wide_before->dead_reckoned, false);
               s.pair_registered = true;
             }
             wide_frame = last;
-            if ((registered(last) && registered(*wide_before)) || T_pair) {
+            if ((registered(last) && registered(*wide_before)) || T_view) {
               before = *wide_before;
               s.measured_standoff_m = wf.front(baseEstimate(last).translation());
             } else {
@@ -1910,15 +1968,15 @@ struct DemolitionLoop::Impl {
             return finish(rep);
           }
           const double cpu1 = threadCpuMs();
-          const Pose T_before_after = before.T_model_cam.inverse() * after.T_model_cam;
+          const Pose T_cam_model = before.T_model_cam.inverse();  // before's camera
+          const Pose T_before_after = T_cam_model * after.T_model_cam;
           change::Scan scan_before = scanOf(before.snap.depth, before.snap.camera, Pose::Identity());
-          Plane wall_before = plane0.transformed(before.T_model_cam.inverse());
+          Plane wall_before = plane0.transformed(T_cam_model);
           // A dead-reckoned pose is off by millimetres along the wall's normal (5-6 mm on the mock-up's
           // wall end), and the diff judges every reading against this plane: pushes there measured 7-13 %
           // short. The face around the push is intact and planar, so the plane is re-fitted to it. A
           // registered pose's plane is kept unless the face departs from it where the push is measured.
           if (const auto refit = refitFacePlane(scan_before.points, wall_before)) {
-            const Pose T_cam_model = before.T_model_cam.inverse();
             double off = 0;
             for (const Eigen::Vector3d& q : pushRegion(chosen)) {
               const Eigen::Vector3d at = T_cam_model * q;
@@ -1927,14 +1985,13 @@ struct DemolitionLoop::Impl {
             if (before.dead_reckoned || off > p.face_refit_threshold_m) {
               s.plane_refit = true;
               s.plane_refit_angle_deg = planeAngle(*refit, wall_before) * 180.0 / M_PI;
-              const Eigen::Vector3d at = before.T_model_cam.inverse() * chosen.point;  // the contact, before camera
+              const Eigen::Vector3d at = T_cam_model * chosen.point;  // the contact, before camera
               s.plane_refit_offset_mm = 1e3 * (refit->signedDistance(at) - wall_before.signedDistance(at));
               wall_before = *refit;
             }
           }
           // The courses in before's camera frame: a tube over a course hides part of its bricks from every
           // pose at the camera's height, and the diff completes them from what it sees (docs/change.md).
-          const Pose T_cam_model = before.T_model_cam.inverse();
           const Eigen::Vector3d up_cam = T_cam_model.linear() * wf.u;
           const change::Courses courses{up_cam, up_cam.dot(T_cam_model * wf.o), p.brick_size_m.y()};
           const change::DiffResult diff = detector.run(

@@ -172,7 +172,12 @@ DemolitionSummary summarize(const DemolitionReport& r, const GroundTruth* truth)
   for (const SubtaskLog& t : r.subtasks) {
     if (t.true_error_m) s.relocate_true_error_max_m = std::max(s.relocate_true_error_max_m, *t.true_error_m);
     if (t.true_error_deg) s.relocate_true_error_max_deg = std::max(s.relocate_true_error_max_deg, *t.true_error_deg);
+    if (t.true_along_error_m)
+      s.relocate_true_along_error_max_m = std::max(s.relocate_true_along_error_max_m, *t.true_along_error_m);
   }
+  s.tube_relocalised = r.tube_relocalised;
+  s.tube_rejected = r.tube_rejected;
+  s.tube_refined = r.tube_refined;
   return s;
 }
 
@@ -215,9 +220,15 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"off_floor_deg", t.off_floor_deg},
                         {"resurvey_chained", t.resurvey_chained},
                         {"true_error_m", t.true_error_m ? nlohmann::json(*t.true_error_m) : nlohmann::json()},
-                        {"true_error_deg", t.true_error_deg ? nlohmann::json(*t.true_error_deg) : nlohmann::json()}});
+                        {"true_error_deg", t.true_error_deg ? nlohmann::json(*t.true_error_deg) : nlohmann::json()},
+                        {"true_along_error_m", t.true_along_error_m ? nlohmann::json(*t.true_along_error_m) : nlohmann::json()}});
   }
   log["subtasks"] = subtasks;
+  log["tube_check"] = {{"relocalised", r.tube_relocalised},
+                       {"rejected", r.tube_rejected},
+                       {"events", r.tube_events},
+                       {"refined", r.tube_refined},
+                       {"refine_abs_m", r.tube_refine_abs_m}};
   nlohmann::json steps = nlohmann::json::array();
   for (const StepLog& st : r.steps) {
     nlohmann::json j = {{"step", st.step},
@@ -285,7 +296,11 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"approach_true_error_m", opt(s.approach_true_error_m)},
                         {"approach_true_error_deg", opt(s.approach_true_error_deg)},
                         {"relocate_true_error_max_m", opt(s.relocate_true_error_max_m)},
-                        {"relocate_true_error_max_deg", opt(s.relocate_true_error_max_deg)}};
+                        {"relocate_true_error_max_deg", opt(s.relocate_true_error_max_deg)},
+                        {"relocate_true_along_error_max_m", opt(s.relocate_true_along_error_max_m)},
+                        {"tube_relocalised", s.tube_relocalised},
+                        {"tube_refined", s.tube_refined},
+                        {"tube_rejected", s.tube_rejected}};
   // The end's 3D scene before summary.json: a page polling the folder takes summary.json for "finished".
   if (!r.final_scene.points.empty()) writeScene(dir, "final", r.final_scene, nullptr, r.progress, r.true_progress);
   writeAtomically(dir + "/summary.json", sum.dump(1) + "\n");
@@ -349,6 +364,12 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
     md += "| relocations: max standoff / heading error (true) | " + fmt(1000 * s.relocate_true_error_max_m, 1) +
           " mm / " + fmt(s.relocate_true_error_max_deg) + " deg |  |\n";
   }
+  if (s.relocate_true_along_error_max_m >= 0) {
+    md += "| relocations: max error along the wall (true) | " + fmt(1000 * s.relocate_true_along_error_max_m, 1) +
+          " mm |  |\n";
+  }
+  md += "| poses the tube check re-localised / refused | " + std::to_string(s.tube_relocalised) + " / " +
+        std::to_string(s.tube_rejected) + " |  |\n";
   md += "\n![final front view](final.png)\n\n![progress](progress.png)\n";
   writeText("report.md", md);
 }

@@ -1,6 +1,6 @@
 # The closed loop (issue 7, items 2-10): the simulator executing the robot, and `demoseg demolish` on the
 # mock-up against ground truth.
-add_executable(demoseg_autonomy_tests test_sim_robot.cpp test_demolition.cpp test_designation.cpp)
+add_executable(demoseg_autonomy_tests test_sim_robot.cpp test_demolition.cpp test_designation.cpp test_landmarks.cpp)
 target_link_libraries(demoseg_autonomy_tests PRIVATE demoseg_test_main demoseg::autonomy demoseg::sim Catch2::Catch2)
 demoseg_set_warnings(demoseg_autonomy_tests)
 catch_discover_tests(demoseg_autonomy_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "autonomy: " PROPERTIES LABELS autonomy TIMEOUT 1200)

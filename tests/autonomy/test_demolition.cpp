@@ -116,6 +116,14 @@ TEST_CASE("bad situations end with a clear status, never a collision or a hang",
     autonomy::DemolitionParams no_looks;
     no_looks.survey_tube_looks = -1;
     CHECK_THROWS_AS(autonomy::DemolitionLoop(robot, no_looks), ParameterError);
+    for (double refit : {0.0, std::nan("")}) {
+      autonomy::DemolitionParams bad;
+      bad.face_refit_threshold_m = refit;
+      CHECK_THROWS_WITH(autonomy::DemolitionLoop(robot, bad), Catch::Contains("face_refit_threshold_m"));
+    }
+    autonomy::DemolitionParams bad_tubes;
+    bad_tubes.tube_check_params.refine_m = 1.0;  // beyond the search
+    CHECK_THROWS_WITH(autonomy::DemolitionLoop(robot, bad_tubes), Catch::Contains("refine_m"));
   }
 }
 

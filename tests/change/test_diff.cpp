@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 
@@ -188,6 +189,19 @@ TEST_CASE("a brick a conduit partly hides is completed to its course, and nothin
   const Courses along_normal{Eigen::Vector3d(0, 0, 1), 0.0, 0.05}, flat{Eigen::Vector3d(0, -1, 0), 0.0, 0.0};
   CHECK_THROWS_WITH(ChangeDetector().run(in, along_normal), Catch::Contains("up direction"));
   CHECK_THROWS_WITH(ChangeDetector().run(in, flat), Catch::Contains("course height"));
+  const Courses nowhere{Eigen::Vector3d(0, -1, 0), std::nan(""), 0.05};
+  CHECK_THROWS_WITH(ChangeDetector().run(in, nowhere), Catch::Contains("foot"));
+  // The completion's own parameters are checked where the detector is made.
+  for (double strip : {0.0, -0.005, std::nan("")}) {
+    DiffParams bad;
+    bad.completion_strip_m = strip;
+    CHECK_THROWS_WITH(ChangeDetector{bad}, Catch::Contains("completion_strip_m"));
+  }
+  for (double visible : {0.0, 1.5, std::nan("")}) {
+    DiffParams bad;
+    bad.completion_min_visible = visible;
+    CHECK_THROWS_WITH(ChangeDetector{bad}, Catch::Contains("completion_min_visible"));
+  }
 }
 
 TEST_CASE("unorganized clouds (z-buffered) give the organized result within 5 %", "[change][unorganized]") {

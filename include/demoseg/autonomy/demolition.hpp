@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include "demoseg/autonomy/landmarks.hpp"
 #include "demoseg/core/image.hpp"
 #include "demoseg/core/types.hpp"
 #include "demoseg/robot/collision.hpp"
@@ -171,6 +172,12 @@ struct DemolitionParams {
   /// view departs from it by more than this at a corner of what the push may take, the diff uses the face
   /// (dead-reckoned poses always do). Half the diff's 5 mm see-through floor. > 0
   double face_refit_threshold_m = 0.0025;
+  /// Every pose of a moved base that comes from registration (a relocation, a re-survey's chain, a return
+  /// from a wide view) is checked on the tubes the survey fitted (landmarks.hpp): contradicted, it is
+  /// re-localised along the wall on them, or taken as not registered. On a brick wall ICP has false minima
+  /// along it once demolition has moved its edges. Off: every registration is taken as it is.
+  bool tube_check = true;
+  TubeCheckParams tube_check_params;
   /// Opt-in (off by default, see docs/autonomy.md): a push whose brick, its neighbours in the course and
   /// the course above (what the push may take or make fall) are not all this many pixels inside the working
   /// pose's view is measured from farther back: before and after snapshots from a pose backed off along the
@@ -318,6 +325,9 @@ struct SubtaskLog {
   /// A re-survey that did not register to the reference and was registered to the last frame that had.
   bool resurvey_chained = false;
   std::optional<double> true_error_m, true_error_deg;     ///< ground truth
+  /// Ground truth: the base's error along the wall (against the survey's pose, which the truth also has),
+  /// which neither the plane nor the floor shows.
+  std::optional<double> true_along_error_m;
 };
 
 struct ApproachLog {
@@ -345,6 +355,12 @@ struct DemolitionReport {
   /// Status "done": why the candidate contacts of the last pass were not pushed, by ContactCheck::status
   /// ("no_path": the planner found none), each candidate once; empty when the wall had no candidate left.
   std::map<std::string, int> last_pass_rejections;
+  /// The tube check (DemolitionParams::tube_check): poses it moved along the wall, poses it refused, and per
+  /// event what it saw.
+  int tube_relocalised = 0, tube_rejected = 0;
+  std::vector<std::string> tube_events;
+  int tube_refined = 0;                   ///< consistent poses the tube check refined along the wall
+  std::vector<double> tube_refine_abs_m;  ///< by how much, each
   RgbImage final_view;
   SceneSnapshot final_scene;              ///< from the survey pose at the end
 };

@@ -23,6 +23,8 @@ struct DemolitionSummary {
   double step_time_median_ms = 0, step_time_p95_ms = 0;  ///< perception + planning CPU per push
   double approach_true_error_m = -1, approach_true_error_deg = -1;
   double relocate_true_error_max_m = -1, relocate_true_error_max_deg = -1;
+  double relocate_true_along_error_max_m = -1;  ///< the base's true error along the wall, after relocating
+  int tube_relocalised = 0, tube_rejected = 0, tube_refined = 0;  ///< DemolitionReport's
 };
 
 /// `truth` may be null (then the truth fields stay -1).
