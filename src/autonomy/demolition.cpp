@@ -557,17 +557,17 @@ struct DemolitionLoop::Impl {
     char buf[320];
     if (v.relocalised) {
       std::snprintf(buf, sizeof buf,
-                    "%s: %d of %d samples on the tubes' axes saw past them; re-localised %.0f mm along the wall on "
-                    "the tubes (%d of %d then)",
-                    what, v.at_pose.contradict, v.at_pose.evaluable(), 1e3 * v.shift_m, v.at_shift.contradict,
+                    "snapshot %d, %s: %d of %d samples on the tubes' axes saw past them; re-localised %.0f mm along "
+                    "the wall on the tubes (%d of %d then)",
+                    stamps, what, v.at_pose.contradict, v.at_pose.evaluable(), 1e3 * v.shift_m, v.at_shift.contradict,
                     v.at_shift.evaluable());
       if (report) ++report->tube_relocalised, report->tube_events.push_back(buf);
       return shift * T_model_cam;
     }
     std::snprintf(buf, sizeof buf,
-                  "%s: %d of %d samples on the tubes' axes saw past them and no shift along the wall within %.0f mm "
-                  "explains them: not a pose to work from",
-                  what, v.at_pose.contradict, v.at_pose.evaluable(), 1e3 * p.tube_check_params.search_m);
+                  "snapshot %d, %s: %d of %d samples on the tubes' axes saw past them and no shift along the wall "
+                  "within %.0f mm explains them: not a pose to work from",
+                  stamps, what, v.at_pose.contradict, v.at_pose.evaluable(), 1e3 * p.tube_check_params.search_m);
     if (report) ++report->tube_rejected, report->tube_events.push_back(buf);
     return std::nullopt;
   }

@@ -78,24 +78,38 @@ TubeVerdict verifyOnTubes(const DepthImage& depth, const CameraIntrinsics& camer
   v.evidence = v.at_pose.evaluable() >= params.min_samples;
   v.consistent = !v.evidence || v.at_pose.contradictedFraction() <= params.max_contradicted;
   if (!v.evidence || (v.consistent && !(refine && params.refine_m > 0))) return v;
-  // The best shift: the highest score; of equals, the smallest (periodic tubes aside, the nearest alignment is
-  // the one the odometry's bound allows).
+  // The shift: the highest score (of equals, the smallest: periodic tubes aside, the nearest alignment is the
+  // one the odometry's bound allows), then the middle of the run of shifts around it that the tubes accept.
+  // Every shift within a tube's radius of the right one keeps the axis pixels on it, and the score's sum
+  // leans toward shifts where fewer samples fall in the projector's shadow: the big wall's seed 20 took the
+  // edge of that run, 11 mm past the slide, where the middle is within 1 mm.
   const double range = v.consistent ? params.refine_m : params.search_m;
-  double best = v.at_pose.score;
   const int n = int(std::floor(range / params.search_step_m + 1e-9));
+  std::vector<TubeCheck> at(std::size_t(2 * n + 1));
+  const auto check = [&](int k) -> const TubeCheck& { return at[std::size_t(k + n)]; };
+  for (int k = -n; k <= n; ++k) {
+    at[std::size_t(k + n)] = k == 0 ? v.at_pose : checkTubes(depth, camera, T_model_cam, tubes_model, params, k * params.search_step_m * e, e);
+  }
+  int best = 0;
   for (int k = 1; k <= n; ++k) {
-    for (int sign : {1, -1}) {
-      const double s = sign * k * params.search_step_m;
-      const TubeCheck c = checkTubes(depth, camera, T_model_cam, tubes_model, params, s * e, e);
-      if (c.score > best) {
-        best = c.score;
-        v.at_shift = c;
-        v.shift_m = s;
-      }
+    for (int j : {k, -k}) {
+      if (check(j).score > check(best).score) best = j;
     }
   }
-  const bool agrees = v.shift_m != 0 && v.at_shift.evaluable() >= params.min_samples &&
-                      v.at_shift.contradictedFraction() <= params.max_contradicted_shifted;
+  const auto accepted = [&](int k) {
+    return check(k).evaluable() >= params.min_samples &&
+           check(k).contradictedFraction() <= params.max_contradicted_shifted;
+  };
+  bool agrees = best != 0 && accepted(best);
+  if (agrees) {
+    int lo = best, hi = best;
+    while (lo > -n && accepted(lo - 1)) --lo;
+    while (hi < n && accepted(hi + 1)) ++hi;
+    const int mid = (lo + hi) / 2;
+    agrees = mid != 0;
+    v.shift_m = mid * params.search_step_m;
+    v.at_shift = check(mid);
+  }
   (v.consistent ? v.refined : v.relocalised) = agrees;
   if (!agrees) {
     v.shift_m = 0;

@@ -56,6 +56,10 @@ TEST_CASE("closed loop on the mock-up, seeds 1 and 2: no collision, aligned, pro
     CHECK(s.approach_true_error_deg <= 1.0);
     CHECK(s.relocate_true_error_max_m <= 0.01);
     CHECK(s.relocate_true_error_max_deg <= 1.0);
+    // Along the wall, which neither the plane nor the floor shows: within the tubes' clearance (1.5 cm), or
+    // an arm planned clear of a tube could touch it.
+    CHECK(s.relocate_true_along_error_max_m >= 0);
+    CHECK(s.relocate_true_along_error_max_m <= autonomy::DemolitionParams().obstacle_clearance_m);
     CHECK(s.empty_push_area_max_m2 < 0.2 * 0.07 * 0.045);  // a push that removed nothing measures < 1/5 brick
     CHECK(s.progress_error_max_pp <= 3.0);
     CHECK(s.push_area_error_median_pct <= 5.0);

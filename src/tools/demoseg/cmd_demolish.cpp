@@ -145,6 +145,7 @@ void addDemolish(CLI::App& app, Runner& run) {
     double wide_view_margin = autonomy::DemolitionParams{}.wide_view_margin_px;
     double tilt_view_margin = autonomy::DemolitionParams{}.tilt_view_margin_px;
     bool free_base = false;
+    bool no_tube_check = false;
     // The youBot's Kinect v1 has its tilt motor: the robot as it comes. SimRobotParams{} stays a fixed mount
     // (the library's robot is the one its caller describes); --camera-tilt-max 0 is that mount.
     double camera_tilt_max = autonomy::kKinectV1TiltRangeDeg;
@@ -171,6 +172,9 @@ void addDemolish(CLI::App& app, Runner& run) {
   cmd->add_flag("--free-base-pose", o->free_base,
                 "take each registered base pose as registration gives it (6 DOF) instead of on the survey's floor "
                 "(for a base that pitches, e.g. on rubble; docs/autonomy.md)");
+  cmd->add_flag("--no-tube-check", o->no_tube_check,
+                "take every registered pose as it is, without checking it on the fitted tubes (for comparison; "
+                "docs/autonomy.md, \"Tube check\")");
   cmd->add_option("--wide-view-margin", o->wide_view_margin,
                   "measure a push from farther back when what it may take is not this many pixels inside the working view "
                   "(negative, the default: never; 4 is a good value, see docs/autonomy.md)")
@@ -231,6 +235,7 @@ void addDemolish(CLI::App& app, Runner& run) {
       dp.wide_view_margin_px = o->wide_view_margin;
       dp.tilt_view_margin_px = o->tilt_view_margin;
       dp.base_on_floor = !o->free_base;
+      dp.tube_check = !o->no_tube_check;
       autonomy::DemolitionLoop loop(robot, dp, &robot);
       prepareRunFolder(o->out);
       std::optional<autonomy::DesignationRun> designation;
