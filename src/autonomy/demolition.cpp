@@ -526,18 +526,14 @@ struct DemolitionLoop::Impl {
   }
 
   // ---- perception --------------------------------------------------------------------------------------
-  // A registration far off the floor the base drives on latched onto the wrong bricks: off by more than the
-  // slide along the wall's vertical that base_on_floor takes out (logged up to 56 mm on the 1.0 x 0.6 m
-  // wall), or tilted beyond what a flat floor and the mount allow. It is no pose to work from: on that
-  // wall's seed 8 one was 118 mm up, and the re-survey two relocations later did not register. The frame is
-  // then taken as lost (dead-reckoned, flagged, toward max_dead_reckoned), with why in its message.
   // The tube check (landmarks.hpp) of a pose `T_model_cam` registration gave a moved frame: the pose, moved
   // along the wall when the tubes the survey fitted show it slid, or nothing when they contradict it and no
   // shift explains them. `what` names the registration in the report's events.
-  // `refine`: a consistent pose is refined along the wall on the tubes too (registrations to the reference,
-  // whose along-wall error is the weak one; not the same-pose pairs, whose poses are meant to be their
-  // anchor's).
-  std::optional<Pose> onTubes(const Frame& f, const Pose& T_model_cam, const char* what, bool refine) const {
+  // `refine`: with tube_check_params.refine_m > 0 (off by default) a consistent pose is refined along the
+  // wall on the tubes too (registrations to the reference; not the same-pose pairs, whose poses are meant to
+  // be their anchor's). `refused`: why, when it returns nothing.
+  std::optional<Pose> onTubes(const Frame& f, const Pose& T_model_cam, const char* what, bool refine,
+                              std::string* refused = nullptr) const {
     if (!p.tube_check || tubes.empty() || !surveyed) return T_model_cam;
     Frame probe = f;
     setMovedPose(probe, T_model_cam);  // the pose as it would be used: on the survey's floor
@@ -569,9 +565,15 @@ struct DemolitionLoop::Impl {
                   "within %.0f mm explains them: not a pose to work from",
                   stamps, what, v.at_pose.contradict, v.at_pose.evaluable(), 1e3 * p.tube_check_params.search_m);
     if (report) ++report->tube_rejected, report->tube_events.push_back(buf);
+    if (refused) *refused = buf;
     return std::nullopt;
   }
 
+  // A registration far off the floor the base drives on latched onto the wrong bricks: off by more than the
+  // slide along the wall's vertical that base_on_floor takes out (logged up to 56 mm on the 1.0 x 0.6 m
+  // wall), or tilted beyond what a flat floor and the mount allow. It is no pose to work from: on that
+  // wall's seed 8 one was 118 mm up, and the re-survey two relocations later did not register. The frame is
+  // then taken as lost (dead-reckoned, flagged, toward max_dead_reckoned), with why in its message.
   void rejectOffFloor(Frame& f) const {
     Frame probe = f;
     setMovedPose(probe, T_model_ref * f.result.pose);
@@ -603,6 +605,7 @@ struct DemolitionLoop::Impl {
     f.dead_reckoned = false;
     if (moved && !by_odometry && surveyed && p.base_on_floor && f.result.status != FrameStatus::Lost) rejectOffFloor(f);
     std::optional<Pose> checked;
+    std::string refused;  // why the tube check refused the registered pose
     if (!moved) {
       // The base stands where it stood. The camera too, unless the tilt motor moved it: then the base's pose
       // and the tilt the sensor reads now (the motor stops where it does, not at the command).
@@ -610,14 +613,14 @@ struct DemolitionLoop::Impl {
       f.T_model_cam = tilt_moved ? *f.T_model_base * mount(f.snap) : prev.T_model_cam;
       f.dead_reckoned = prev.dead_reckoned;
     } else if (f.result.status != FrameStatus::Lost && !by_odometry &&
-               (checked = onTubes(f, T_model_ref * f.result.pose, "relocation", true))) {
+               (checked = onTubes(f, T_model_ref * f.result.pose, "relocation", true, &refused))) {
       setMovedPose(f, *checked);
       pose_margin_m = 0;
       if (f.result.status == FrameStatus::Ok) last_registered = f;
     } else {
-      if (f.result.status != FrameStatus::Lost && !by_odometry) {
+      if (!refused.empty()) {
         f.result.status = FrameStatus::Lost;
-        f.result.message = report && !report->tube_events.empty() ? report->tube_events.back() : "the tube check";
+        f.result.message = refused;
       }
       if (!by_odometry) *why = f.result.message;
       setMovedPose(f, prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera));

@@ -2,7 +2,7 @@
 // The tubes the survey fitted as landmarks for a pose (docs/autonomy.md, "Tube check"). Registration of a
 // plane with brick courses on it has false minima along the wall: the wall's edges and holes move as it is
 // demolished, and ICP aligns what is left of them to what was there (the 1.0 x 0.6 m wall, held-out seed 20:
-// a re-survey chained 73 mm along the wall with 95 % inliers, and the arm later hit a tube it planned 2 cm
+// a re-survey chained 73 mm along the wall with 95 % inliers, and the arm later hit a tube it planned 1.5 cm
 // clear of). A tube stands where it stood: under a right pose, a depth pixel on a tube's axis sees the tube's
 // front; under a pose slid by more than its radius, it sees the wall behind it.
 #include <vector>
