@@ -33,6 +33,11 @@ add_executable(bench_designation bench_designation.cpp)
 target_link_libraries(bench_designation PRIVATE demoseg::hri demoseg::sim)
 demoseg_set_warnings(bench_designation)
 
+# The tube check's cost (docs/autonomy.md "Relocation"): a consistent pose and a 5 cm slide's search.
+add_executable(bench_tube_check bench_tube_check.cpp)
+target_link_libraries(bench_tube_check PRIVATE demoseg::autonomy)
+demoseg_set_warnings(bench_tube_check)
+
 # The closed loop over 10 seeds of the mock-up (issue 7, item 7): collisions, bricks, progress and push-area
 # errors, step times.
 add_executable(bench_demolition bench_demolition.cpp)

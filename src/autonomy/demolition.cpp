@@ -231,6 +231,14 @@ void DemolitionParams::validate() const {
     if (!(s > 0.3)) fail("each close standoff must be > 0.3 m");
   }
   if (approach_tilts_deg.empty()) fail("approach_tilts_deg must not be empty");
+  for (double t : approach_tilts_deg) {
+    if (!(std::abs(t) < 90)) fail("each approach tilt (approach_tilts_deg) must be in (-90, 90) deg");
+  }
+  if (approach_rolls_deg.empty()) fail("approach_rolls_deg must not be empty");
+  if (!(unchecked_along_margin_m >= 0 && unchecked_along_margin_m <= 0.1)) fail("unchecked_along_margin_m must be in [0, 0.1]");
+  for (double r : approach_rolls_deg) {
+    if (!(std::abs(r) <= 180)) fail("each approach roll (approach_rolls_deg) must be in [-180, 180] deg");
+  }
   if (!(max_off_floor_m > 0 && max_off_floor_deg > 0)) fail("max_off_floor_m and max_off_floor_deg must be > 0");
   if (!(normal_error_m >= 0 && normal_error_m < 0.05)) fail("normal_error_m must be in [0, 0.05)");
   if (!(check_radius_m > 0 && intact_fraction > 0 && intact_fraction <= 1 && wall_band_m > 0)) fail("contact check parameters out of range");
@@ -301,6 +309,17 @@ struct DemolitionLoop::Impl {
   WallFrame wf;                  // model frame = frame-0 camera (the survey)
   Plane plane0;
   std::vector<Cylinder> tubes;   // model frame
+  std::vector<robot::Capsule> tube_capsules;  // the same tubes as capsules (set with them, at the survey)
+  // ... with the tubes along the wall longer by unchecked_along_margin_m at each end: what the arm keeps
+  // clear of while the pose's position along the wall is unchecked (along_checked).
+  std::vector<robot::Capsule> tube_capsules_unchecked;
+  // Whether the pose the robot works from had its position along the wall checked on the tubes (a tube
+  // across the wall in view, onTubes), or is the survey's. A registration's error along the wall is what the
+  // plane and the floor do not hold (up to 39 mm on the 1.0 x 0.6 m wall, session 22).
+  bool along_checked = true;
+  const std::vector<robot::Capsule>& tubeObstacles() const {
+    return along_checked ? tube_capsules : tube_capsules_unchecked;
+  }
   std::vector<robot::Capsule> unexplained;  // model frame: obstacles no primitive explains (unexplainedObstacles)
   WallMap map;
   WallMap survey_map;  // what the survey saw: the demolished regions of the views are holes where it saw wall
@@ -533,14 +552,14 @@ struct DemolitionLoop::Impl {
   // wall on the tubes too (registrations to the reference; not the same-pose pairs, whose poses are meant to
   // be their anchor's). `refused`: why, when it returns nothing.
   std::optional<Pose> onTubes(const Frame& f, const Pose& T_model_cam, const char* what, bool refine,
-                              std::string* refused = nullptr) const {
-    if (!p.tube_check || tubes.empty() || !surveyed) return T_model_cam;
-    Frame probe = f;
-    setMovedPose(probe, T_model_cam);  // the pose as it would be used: on the survey's floor
-    std::vector<robot::Capsule> caps;
-    for (const Cylinder& c : tubes) caps.push_back(robot::capsuleOf(c));
+                              std::string* refused = nullptr) {
+    along_checked = false;
+    if (!p.tube_check || tube_capsules.empty() || !surveyed) return T_model_cam;
+    // The pose as it would be used: on the survey's floor.
+    const Pose T_used = levelled(f.snap, T_model_cam).T_model_cam;
     const TubeVerdict v =
-        verifyOnTubes(f.snap.depth, f.snap.camera, probe.T_model_cam, caps, wf.e, p.tube_check_params, refine);
+        verifyOnTubes(f.snap.depth, f.snap.camera, T_used, tube_capsules, wf.e, p.tube_check_params, refine);
+    along_checked = v.evidence && (v.consistent || v.relocalised);
     Pose shift = Pose::Identity();
     shift.translation() = -v.shift_m * wf.e;
     if (v.consistent) {
@@ -575,8 +594,7 @@ struct DemolitionLoop::Impl {
   // wall's seed 8 one was 118 mm up, and the re-survey two relocations later did not register. The frame is
   // then taken as lost (dead-reckoned, flagged, toward max_dead_reckoned), with why in its message.
   void rejectOffFloor(Frame& f) const {
-    Frame probe = f;
-    setMovedPose(probe, T_model_ref * f.result.pose);
+    const Levelled probe = levelled(f.snap, T_model_ref * f.result.pose);
     if (probe.off_floor_m <= p.max_off_floor_m && probe.off_floor_deg <= p.max_off_floor_deg) return;
     char buf[200];
     std::snprintf(buf, sizeof buf,
@@ -624,6 +642,7 @@ struct DemolitionLoop::Impl {
       }
       if (!by_odometry) *why = f.result.message;
       setMovedPose(f, prev.T_model_cam * (prev.snap.odometry_camera.inverse() * f.snap.odometry_camera));
+      if (!by_odometry) along_checked = false;  // a planned short move keeps what its start had
       f.dead_reckoned = !by_odometry || prev.dead_reckoned;
       // Dead reckoning trusts the odometry's increment; wheel odometry that jumped (a slipping wheel, an
       // encoder fault, a bump) is told by its disagreement with what was commanded, beyond the odometry's
@@ -682,17 +701,34 @@ struct DemolitionLoop::Impl {
   // (base_on_floor): in the survey base's frame (x right, y down, z forward) the base keeps x, z and its
   // heading about y; y and the tilt about x and z are the survey's (0). Records how far off the floor it was.
   void setMovedPose(Frame& f, const Pose& T_model_cam) const {
-    f.T_model_cam = T_model_cam;
-    if (!surveyed) return;  // the approach: no floor yet
-    const Pose T_survey_base = T_model_base_survey.inverse() * T_model_cam * mount(f.snap).inverse();
+    if (!surveyed) {  // the approach: no floor yet
+      f.T_model_cam = T_model_cam;
+      return;
+    }
+    const Levelled l = levelled(f.snap, T_model_cam);
+    f.T_model_cam = l.T_model_cam;
+    f.off_floor_m = l.off_floor_m;
+    f.off_floor_deg = l.off_floor_deg;
+  }
+  // setMovedPose's pose for a snapshot (its mount: the tilt it read), and how far off the floor the given one
+  // was; also for the checks that judge a pose before a frame takes it (rejectOffFloor, onTubes).
+  struct Levelled {
+    Pose T_model_cam;
+    double off_floor_m = 0, off_floor_deg = 0;
+  };
+  Levelled levelled(const Snapshot& snap, const Pose& T_model_cam) const {
+    Levelled l{T_model_cam};
+    if (!surveyed) return l;
+    const Pose T_survey_base = T_model_base_survey.inverse() * T_model_cam * mount(snap).inverse();
     const Eigen::Vector3d fwd = T_survey_base.linear().col(2);
     const double yaw = std::atan2(fwd.x(), fwd.z());
     Pose level = Pose::Identity();
     level.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix();
     level.translation() = Eigen::Vector3d(T_survey_base.translation().x(), 0.0, T_survey_base.translation().z());
-    f.off_floor_m = std::abs(T_survey_base.translation().y());
-    f.off_floor_deg = Eigen::AngleAxisd(level.linear().transpose() * T_survey_base.linear()).angle() / kDeg;
-    if (p.base_on_floor) f.T_model_cam = T_model_base_survey * level * mount(f.snap);
+    l.off_floor_m = std::abs(T_survey_base.translation().y());
+    l.off_floor_deg = Eigen::AngleAxisd(level.linear().transpose() * T_survey_base.linear()).angle() / kDeg;
+    if (p.base_on_floor) l.T_model_cam = T_model_base_survey * level * mount(snap);
+    return l;
   }
 
   void survey(DemolitionReport& rep) {
@@ -743,6 +779,14 @@ struct DemolitionLoop::Impl {
         });
         if (!known) tubes.push_back(o.cylinder);
       }
+    }
+    for (const Cylinder& t : tubes) tube_capsules.push_back(robot::capsuleOf(t));
+    tube_capsules_unchecked = tube_capsules;
+    for (robot::Capsule& k : tube_capsules_unchecked) {
+      const Eigen::Vector3d d = (k.b - k.a).normalized();
+      if (std::abs(d.dot(wf.e)) < std::cos(45 * kDeg)) continue;  // across the wall: the check's own landmarks
+      k.a -= p.unchecked_along_margin_m * d;
+      k.b += p.unchecked_along_margin_m * d;
     }
     // The wall's extent and area: the convex hull of its points on the plane (tubes and their shadows inside
     // it still count as wall).
@@ -811,8 +855,7 @@ struct DemolitionLoop::Impl {
   // an obstacle.
   std::vector<robot::Capsule> unexplainedObstacles(const Frame& f) const {
     constexpr double kVoxel = 0.02;
-    std::vector<robot::Capsule> fitted;
-    for (const Cylinder& t : tubes) fitted.push_back(robot::capsuleOf(t));
+    const std::vector<robot::Capsule>& fitted = tube_capsules;
     std::map<std::array<int, 3>, std::pair<Eigen::Vector3d, int>> voxels;
     for (int v = 0; v < f.snap.depth.height; v += 2) {
       for (int u = 0; u < f.snap.depth.width; u += 2) {
@@ -859,7 +902,7 @@ struct DemolitionLoop::Impl {
   // The planner's world, base frame: the tubes found and designated, the wall's face, the floor.
   robot::Environment environment(const Pose& T_model_base) const {
     robot::Environment env;
-    for (const Cylinder& c : tubes) env.tubes.push_back(robot::capsuleOf(c));
+    env.tubes = tubeObstacles();
     for (const auto& c : designated) env.tubes.push_back(c);
     for (const auto& c : unexplained) env.tubes.push_back(c);
     env.wall_planes.push_back(plane0);
@@ -884,7 +927,8 @@ struct DemolitionLoop::Impl {
     return pp;
   }
 
-  // Reachability of a contact from a base pose: the first tilt whose approach has collision-free goals.
+  // Reachability of a contact from a base pose: the first tilt, and at it the first roll, whose approach has
+  // collision-free goals.
   // A tilted push slides the tip along the wall as it goes in (push_depth x sin(tilt)) and its section on
   // the face is r / cos(tilt) high: the contact moves within its course so that the tool stays off the
   // courses below (tilted down) or above (tilted up); false if the course is too low for this tilt.
@@ -936,34 +980,37 @@ struct DemolitionLoop::Impl {
     bool any_clear = false, any_designated = false;
     planning::ArmQuery q;
     for (double tilt : p.approach_tilts_deg) {
-      for (double off : {0.0, dh, -dh}) {
-        if (off != 0.0 && dh <= 0) continue;
-        Eigen::Vector3d contact;
-        if (!tiltedContact(c.along_m, c.height_m + off, tilt, &contact)) continue;
-        const Near n = nearObstacle(contact);
-        if (n == kObstacleNear) continue;
-        if (n == kDesignatedNear || designatedZone(contact, tilt)) {
-          any_designated = true;
-          continue;
+      for (double roll : p.approach_rolls_deg) {
+        q.roll_rad = roll * kDeg;
+        for (double off : {0.0, dh, -dh}) {
+          if (off != 0.0 && dh <= 0) continue;
+          Eigen::Vector3d contact;
+          if (!tiltedContact(c.along_m, c.height_m + off, tilt, &contact)) continue;
+          const Near n = nearObstacle(contact);
+          if (n == kObstacleNear) continue;
+          if (n == kDesignatedNear || designatedZone(contact, tilt)) {
+            any_designated = true;
+            continue;
+          }
+          any_clear = true;
+          q.contact = T_base_model * contact;
+          const Eigen::Vector3d a = std::cos(tilt * kDeg) * (-wf.n) + std::sin(tilt * kDeg) * (-wf.u);
+          double dev = 0;
+          q.approach = robot.model().projectApproach(q.contact, T_base_model.linear() * a, q.roll_rad, &dev);
+          if (q.approach.isZero() || dev > std::hypot(p.max_approach_deviation_deg, tilt) * kDeg + 1e-9) break;
+          int ik_solutions = 0;
+          if (!planner.goals(q, &ik_solutions).empty()) {
+            *tilt_deg = tilt;
+            if (used) *used = contact;
+            return q;
+          }
+          // Beyond the arm at this tilt: other heights of it would be too. In reach but every solution blocked
+          // (the tool's body against the clearance of a tube along the next course, which the contact point
+          // itself clears): a height lower or higher in the course may pass. Taking that for out of reach left
+          // whole courses next to a horizontal tube standing (the 1.0 x 0.6 m wall, seed 16: course 7 under
+          // one, 6 bricks; seed 8: the bottom course under one, 6 bricks).
+          if (ik_solutions == 0) break;
         }
-        any_clear = true;
-        q.contact = T_base_model * contact;
-        const Eigen::Vector3d a = std::cos(tilt * kDeg) * (-wf.n) + std::sin(tilt * kDeg) * (-wf.u);
-        double dev = 0;
-        q.approach = robot::YoubotModel::projectApproach(q.contact, T_base_model.linear() * a, &dev);
-        if (q.approach.isZero() || dev > std::hypot(p.max_approach_deviation_deg, tilt) * kDeg + 1e-9) break;
-        int ik_solutions = 0;
-        if (!planner.goals(q, &ik_solutions).empty()) {
-          *tilt_deg = tilt;
-          if (used) *used = contact;
-          return q;
-        }
-        // Beyond the arm at this tilt: other heights of it would be too. In reach but every solution blocked
-        // (the tool's body against the clearance of a tube along the next course, which the contact point
-        // itself clears): a height lower or higher in the course may pass. Taking that for out of reach left
-        // whole courses next to a horizontal tube standing (the 1.0 x 0.6 m wall, seed 16: course 7 under
-        // one, 6 bricks; seed 8: the bottom course under one, 6 bricks).
-        if (ik_solutions == 0) break;
       }
     }
     if (near) *near = !any_clear;
@@ -1099,7 +1146,7 @@ struct DemolitionLoop::Impl {
   Near nearObstacle(const Eigen::Vector3d& c) const {
     const double r = robot.model().params().tool.radius_m + p.obstacle_clearance_m + pose_margin_m;
     const auto near = [&](const robot::Capsule& k) { return distanceToSegment(c, k.a, k.b) - k.radius < r; };
-    if (std::any_of(tubes.begin(), tubes.end(), [&](const Cylinder& t) { return near(robot::capsuleOf(t)); }) ||
+    if (std::any_of(tubeObstacles().begin(), tubeObstacles().end(), near) ||
         std::any_of(unexplained.begin(), unexplained.end(), near)) {
       return kObstacleNear;
     }
@@ -1155,6 +1202,7 @@ struct DemolitionLoop::Impl {
     }
     c.status = "ok";
     c.tilt_deg = tilt;
+    c.roll_deg = q->roll_rad / kDeg;
     c.point = used;
     c.height_m = wf.height(used);
     return q;
@@ -1168,12 +1216,16 @@ struct DemolitionLoop::Impl {
     // seed 19) put every contact near a tube out of reach from everywhere, and the run ended done with 15
     // bricks standing. Each contact is checked again, with the pose's error then, before it is used.
     const double margin_now = pose_margin_m;
+    const bool checked_now = along_checked;
     pose_margin_m = 0;
+    along_checked = true;
     struct Restore {
       double& m;
       double v;
-      ~Restore() { m = v; }
-    } restore{pose_margin_m, margin_now};
+      bool& c;
+      bool w;
+      ~Restore() { m = v, c = w; }
+    } restore{pose_margin_m, margin_now, along_checked, checked_now};
     const std::vector<Eigen::Vector2d> cells = map.intactCells();
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
     for (const auto& c : cells) {
@@ -1322,11 +1374,8 @@ struct DemolitionLoop::Impl {
       const double a = wf.along(q), h = wf.height(q), d = wf.front(q);
       const bool on = a > wall_left_m - band && a < wall_right_m + band && h > 0.015 && h < wall_top_m + band;
       if (!on || d >= 0.3) return std::uint8_t(kOther);
-      const auto atTube = [&](const Cylinder& t) {
-        const robot::Capsule k = robot::capsuleOf(t);
-        return distanceToSegment(q, k.a, k.b) - k.radius < band;
-      };
-      if (d > 0.01 && std::any_of(tubes.begin(), tubes.end(), atTube)) return std::uint8_t(kObstacle);
+      const auto atTube = [&](const robot::Capsule& k) { return distanceToSegment(q, k.a, k.b) - k.radius < band; };
+      if (d > 0.01 && std::any_of(tube_capsules.begin(), tube_capsules.end(), atTube)) return std::uint8_t(kObstacle);
       if (std::abs(d) <= band) return std::uint8_t(kWall);
       return std::uint8_t(d > band ? kObstacle : kOther);
     };

@@ -105,7 +105,7 @@ void writeScene(const std::string& dir, const std::string& stem, const SceneSnap
     j["collision"] = step->collision;
     j["measured_area_m2"] = step->measured_area_m2;
     j["contact"] = {{"point", vec3(step->contact.point)}, {"along_m", step->contact.along_m},
-                    {"height_m", step->contact.height_m}, {"tilt_deg", step->contact.tilt_deg}};
+                    {"height_m", step->contact.height_m}, {"tilt_deg", step->contact.tilt_deg}, {"roll_deg", step->contact.roll_deg}};
   }
   nlohmann::json wall = nlohmann::json::array();
   for (const auto& c : sc.wall) wall.push_back(vec3(c));
@@ -237,7 +237,7 @@ void writeRunFolder(const std::string& dir, const DemolitionReport& r, const Dem
                         {"contact", {{"point", {st.contact.point.x(), st.contact.point.y(), st.contact.point.z()}},
                                      {"along_m", st.contact.along_m},
                                      {"height_m", st.contact.height_m},
-                                     {"tilt_deg", st.contact.tilt_deg}}},
+                                     {"tilt_deg", st.contact.tilt_deg}, {"roll_deg", st.contact.roll_deg}}},
                         {"contacts_checked", st.contacts_checked},
                         {"contacts_rejected", st.contacts_rejected},
                         {"plan_status", st.plan_status},

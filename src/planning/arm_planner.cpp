@@ -108,7 +108,7 @@ std::vector<ArmPlanner::Goal> ArmPlanner::goals(const ArmQuery& query, int* ik_s
   const robot::YoubotModel& m = checker_.model();
   const Eigen::Vector3d a = query.approach.normalized();
   const Eigen::Vector3d pre = query.contact - params_.approach_distance_m * a;
-  const robot::IkResult ik = m.inverse(pre, a, params_.roll_rad);
+  const robot::IkResult ik = m.inverse(pre, a, query.roll_rad);
   if (ik_solutions) *ik_solutions = int(ik.solutions.size());
   if (in_plane) *in_plane = ik.in_plane;
   std::vector<Goal> out;
@@ -125,7 +125,7 @@ std::vector<ArmPlanner::Goal> ArmPlanner::goals(const ArmQuery& query, int* ik_s
     for (int k = 1; k <= steps && ok; ++k) {
       // s: how far the tip still is before the contact point along the approach.
       const double s = params_.approach_distance_m - span * (double(k) / steps);
-      const robot::IkResult r = m.inverse(query.contact - s * a, a, params_.roll_rad);
+      const robot::IkResult r = m.inverse(query.contact - s * a, a, query.roll_rad);
       const JointVector* next = nullptr;
       for (const auto& c : r.solutions) {
         if (c.forward == sol.forward && c.elbow_up == sol.elbow_up) next = &c.q;

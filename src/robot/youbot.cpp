@@ -177,6 +177,28 @@ Eigen::Vector3d YoubotModel::projectApproach(const Eigen::Vector3d& tip, const E
   return p;
 }
 
+Eigen::Vector3d YoubotModel::projectApproach(const Eigen::Vector3d& tip, const Eigen::Vector3d& desired, double roll,
+                                             double* deviation_rad) const {
+  const double side = params_.tool.offset_m * std::sin(roll);
+  const Eigen::Vector2d radial(tip.x(), tip.z() - joint1Forward());  // (x, z) components
+  const double r0 = radial.norm();
+  if (std::abs(side) < 1e-12 || r0 <= std::abs(side)) return projectApproach(tip, desired, deviation_rad);
+  // inverse()'s forward branch in the base frame (x right, z forward; base_link's y is -x): its plane's
+  // heading is the tip's bearing turned by atan2(side, r) about the vertical axis, toward base_link's +y.
+  const double theta = std::atan2(-radial.x(), radial.y());
+  const double psi = theta - std::atan2(side, std::sqrt(r0 * r0 - side * side));
+  const Eigen::Vector3d n(std::cos(psi), 0.0, std::sin(psi));  // horizontal, across the plane (x = -sin, z = cos along)
+  Eigen::Vector3d p = desired - desired.dot(n) * n;
+  const double len = p.norm();
+  if (len < 1e-12) {
+    if (deviation_rad) *deviation_rad = kPi / 2;
+    return Eigen::Vector3d::Zero();
+  }
+  p /= len;
+  if (deviation_rad) *deviation_rad = std::acos(std::min(1.0, std::max(-1.0, p.dot(desired.normalized()))));
+  return p;
+}
+
 IkResult YoubotModel::inverse(const Eigen::Vector3d& tip, const Eigen::Vector3d& approach, double roll) const {
   IkResult res;
   const Pose T_bl_base = T_base_baselink().inverse();

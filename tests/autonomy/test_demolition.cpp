@@ -125,6 +125,21 @@ TEST_CASE("bad situations end with a clear status, never a collision or a hang",
       bad.face_refit_threshold_m = refit;
       CHECK_THROWS_WITH(autonomy::DemolitionLoop(robot, bad), Catch::Contains("face_refit_threshold_m"));
     }
+    for (const std::vector<double>& rolls : {std::vector<double>{}, std::vector<double>{0, 200}, std::vector<double>{std::nan("")}}) {
+      autonomy::DemolitionParams bad;
+      bad.approach_rolls_deg = rolls;
+      CHECK_THROWS_WITH(autonomy::DemolitionLoop(robot, bad), Catch::Contains("approach_rolls_deg"));
+    }
+    for (double tilt : {90.0, std::nan("")}) {
+      autonomy::DemolitionParams bad;
+      bad.approach_tilts_deg = {0, tilt};
+      CHECK_THROWS_WITH(autonomy::DemolitionLoop(robot, bad), Catch::Contains("approach_tilts_deg"));
+    }
+    for (double margin : {-0.01, 0.2, std::nan("")}) {
+      autonomy::DemolitionParams bad;
+      bad.unchecked_along_margin_m = margin;
+      CHECK_THROWS_WITH(autonomy::DemolitionLoop(robot, bad), Catch::Contains("unchecked_along_margin_m"));
+    }
     autonomy::DemolitionParams bad_tubes;
     bad_tubes.tube_check_params.refine_m = 1.0;  // beyond the search
     CHECK_THROWS_WITH(autonomy::DemolitionLoop(robot, bad_tubes), Catch::Contains("refine_m"));
@@ -400,8 +415,9 @@ TEST_CASE("on a wall taller than the working view, a tilted camera or the opt-in
 TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: item 8's targets, every push on its course", "[autonomy][loop]") {
   // Issue 7 item 8: the wall is taller than the working view, so the pushes at its top and bottom courses
   // (and the bricks they make fall) are out of the before/after pair; with the Kinect's tilt motor the loop
-  // tilts to them. Its top two courses (0.50-0.60 m) are out of the arm's reach from the working standoffs
-  // and are pushed from the close ones (0.64, 0.62 m), tool tilted up to 45 deg. Asserted: item 8's targets,
+  // tilts to them. Its top two courses (0.50-0.60 m) are out of the reach of the bracket hanging down
+  // (roll 0) but for steep tilts up, and the top one out of it altogether; with the bracket turned up
+  // (roll 167 deg, session 22) the tool pushes them horizontally. Asserted: item 8's targets,
   // Seed 4 (99 bricks, the most of the twelve measured): since the sub-tasks are planned with a registered
   // pose's error (session 18), seed 1, this test's seed until then, ends lost with 2 bricks left, at a
   // re-survey that registers neither to the reference nor to the last registered frame (19 % of the
@@ -418,11 +434,14 @@ TEST_CASE("the 1.0 x 0.6 m wall with a tilting camera: item 8's targets, every p
   CHECK(s.progress_error_max_pp <= 3.0);
   CHECK(s.push_area_error_max_pct <= 10.0);
   CHECK(s.demolished_bricks >= 0.95 * s.removable_bricks);
-  int close = 0;  // pushes from a close standoff
+  // The top course (0.55-0.60 m) is beyond every roll-0 approach from every standoff; the tool reaches it
+  // with the bracket turned up (approach_rolls_deg), and hits it there (the simulator's truth).
+  const int top_course = int(std::lround(0.6 / brick.y())) - 1;
+  int top_hits = 0;
   for (const auto& st : r.report.steps) {
-    for (const auto& t : r.report.subtasks) close += t.index == st.subtask && t.standoff_m < 0.65 ? 1 : 0;
+    if (st.truth && st.truth->course_hit == top_course && std::abs(st.contact.roll_deg) > 90) ++top_hits;
   }
-  CHECK(close >= 1);
+  CHECK(top_hits >= 1);
   int tilted = 0;
   for (const auto& st : r.report.steps) tilted += std::abs(st.camera_tilt_deg) > 1.5 ? 1 : 0;
   CHECK(tilted > 0);

@@ -164,6 +164,49 @@ TEST_CASE("IK refuses approaches across the arm's plane, projectApproach puts th
   }
 }
 
+TEST_CASE("the bracket turned up: projectApproach at a roll gives IK's plane, and the reach moves up by the bracket", "[robot]") {
+  const YoubotModel m;
+  const double C = m.params().tool.offset_m;
+  const Eigen::Vector3d forward(0, 0, 1);
+  for (double roll : {deg(167.0), deg(-167.0), deg(90.0), 0.0}) {
+    CAPTURE(roll);
+    for (const Eigen::Vector3d& tip : {Eigen::Vector3d(0.0, -0.5, 0.66), Eigen::Vector3d(0.15, -0.45, 0.64),
+                                       Eigen::Vector3d(-0.1, -0.3, 0.7)}) {
+      CAPTURE(tip.transpose());
+      double dev = -1;
+      const Eigen::Vector3d a = m.projectApproach(tip, forward, roll, &dev);
+      REQUIRE(a.norm() == Approx(1.0).margin(1e-12));
+      CHECK(dev == Approx(std::acos(a.dot(forward))).margin(1e-9));
+      if (roll == 0.0) CHECK((a - YoubotModel::projectApproach(tip, forward)).norm() < 1e-12);
+      const IkResult r = m.inverse(tip, a, roll);
+      CHECK(r.in_plane);
+      for (const auto& s : r.solutions) {
+        CHECK((m.forward(s.q).tip() - tip).norm() < 1e-9);
+        CHECK((m.forward(s.q).approach() - a).norm() < 1e-9);
+      }
+    }
+  }
+  // A horizontal push puts the wrist C cos(roll) below the tip (plus arm_link_5's own offset), so turning the
+  // bracket from hanging (roll 0) to up (167 deg, joint 5's end) moves the highest reachable tip up by
+  // C (1 - cos 167 deg) = 0.296 m, less the few tenths of a millimetre the bracket's sideways part costs the
+  // radial reach. Straight ahead at 0.62 m from the base centre, the forward branch, 1 mm steps; 2 mm
+  // tolerance.
+  const auto highest = [&](double roll) {
+    double best = -1;
+    for (double h = 0.0; h <= 1.0; h += 0.001) {
+      const Eigen::Vector3d tip(0.0, -h, 0.62);
+      const Eigen::Vector3d a = m.projectApproach(tip, forward, roll, nullptr);
+      for (const auto& s : m.inverse(tip, a, roll).solutions) {
+        if (s.forward) best = h;  // the branch whose plane projectApproach gives
+      }
+    }
+    return best;
+  };
+  const double h0 = highest(0.0), h167 = highest(deg(167.0));
+  REQUIRE(h0 > 0);
+  CHECK(h167 - h0 == Approx(C * (1 - std::cos(deg(167.0)))).margin(0.002));
+}
+
 TEST_CASE("reachable set with a horizontal approach agrees with brute-force joint sampling", "[robot]") {
   // The vertical plane straight ahead (heading 0, the push direction toward a wall); cells of 5 mm over
   // (forward, height). Brute force: q2, q3 on a 0.2 deg grid, q4 set so that the tool is horizontal (skipped

@@ -158,6 +158,12 @@ struct DemolitionParams {
   int min_observed_points = 4;
   double wall_band_m = 0.01;             ///< on the wall: within this of the plane
   std::vector<double> approach_tilts_deg{0, 15, -15, 30, -30, 45, -45};  ///< down positive
+  /// Joint-5 rolls of the offset pusher, tried in this order at each tilt (so a horizontal push with the
+  /// bracket up comes before a tilted one with it down): at 0 the rod hangs 0.15 m below the wrist (the low
+  /// courses, horizontally); turned up near 180 deg (167, within joint 5's limits) it pushes above the wrist
+  /// and reaches 0.475-0.57 m horizontally from 0.66 m, where roll 0 needs 45 deg up above 0.47 m and
+  /// nothing at roll 0 reaches a 1.0 x 0.6 m wall's top course (docs/robot.md "Reach").
+  std::vector<double> approach_rolls_deg{0, 167};
   /// The registered base's error along the wall normal that a tilted contact allows for: the tool goes in
   /// along a line fixed to the base, so a wall e nearer than the pose says meets it e tan(tilt) lower (tilted
   /// up) or higher (tilted down). Measured where a 47 deg contact touched the course below (1.0 x 0.6 m wall,
@@ -173,10 +179,16 @@ struct DemolitionParams {
   /// (dead-reckoned poses always do). Half the diff's 5 mm see-through floor. > 0
   double face_refit_threshold_m = 0.0025;
   /// Every pose of a moved base that comes from registration (a relocation, a re-survey's chain, a return
-  /// from a wide view) is checked on the tubes the survey fitted (landmarks.hpp): contradicted, it is
+  /// from a wide view, a wide view's pair) is checked on the tubes the survey fitted (landmarks.hpp): contradicted, it is
   /// re-localised along the wall on them, or taken as not registered. On a brick wall ICP has false minima
   /// along it once demolition has moved its edges. Off: every registration is taken as it is.
   bool tube_check = true;
+  /// Where that check had no say (no tube across the wall in view) or was off, or the pose is dead-reckoned,
+  /// the pose's position along the wall is unchecked, and the tubes along the wall are taken this much longer
+  /// at each end by the contact checks and the planner. Registration's error along the wall, which the
+  /// plane and the floor do not hold, reached 22-39 mm late in the task on the 1.0 x 0.6 m wall (session 22,
+  /// p90 7 mm), and twice the tool met a horizontal tube's end that way. 0: off.
+  double unchecked_along_margin_m = 0.03;
   TubeCheckParams tube_check_params;
   /// Opt-in (off by default, see docs/autonomy.md): a push whose brick, its neighbours in the course and
   /// the course above (what the push may take or make fall) are not all this many pixels inside the working
@@ -197,7 +209,10 @@ struct DemolitionParams {
   /// before and after snapshots share one camera pose (the motor does not move between them). The tilted
   /// views also feed the wall map, so the contacts they see can be checked. Negative: off. When it is on
   /// and the camera tilts, wide_view_margin_px is not used.
-  double tilt_view_margin_px = 4;
+  /// 12 px: the diff's 1 cm voxels span 8-10 px at the working standoffs, and a region's rim voxels must be
+  /// seen in both frames. With 4 px (before session 22) a bottom-course push whose rim was 4 px above the
+  /// image's lower edge measured 43.9 of 50 cm^2 (1.0 x 0.6 m wall, seed 3).
+  double tilt_view_margin_px = 12;
   // Low level (item 5).
   double push_depth_m = 0.02;
   std::uint32_t planner_seed = 1;
@@ -244,6 +259,7 @@ struct ContactCheck {
   /// "unreachable", "failed_before", "no_path_before"
   std::string status;
   double tilt_deg = 0;
+  double roll_deg = 0;  ///< the pusher's roll the contact is reached with (DemolitionParams::approach_rolls_deg)
 };
 
 /// The world model at a step, for the remote supervisor's 3D page (`demoseg serve`, issue 8 item 6): model

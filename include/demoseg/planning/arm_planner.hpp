@@ -31,16 +31,18 @@ struct ArmPlannerParams {
   /// Length of the tool's end, measured back from the contact point, that may touch the wall (the contact
   /// itself); it must cover the wall clearance plus the tool radius at the approach's incidence.
   double contact_exempt_m = 0.03;
-  double roll_rad = 0.0;                ///< joint 5 (the pusher is symmetric)
   void validate() const;                ///< throws ParameterError
 };
 
-/// One query, base frame. `approach` (unit) must lie in the arm's plane through `contact`
-/// (robot::YoubotModel::projectApproach).
+/// One query, base frame. `approach` (unit) must lie in the arm's plane at `roll_rad` through `contact`
+/// (robot::YoubotModel::projectApproach with the roll).
 struct ArmQuery {
   robot::JointVector start = robot::parkPose();
   Eigen::Vector3d contact = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();
+  /// Joint 5's roll of the offset pusher (robot::YoubotModel::inverse): 0 hangs the rod below the wrist,
+  /// near +-pi puts it above (the top of a tall wall).
+  double roll_rad = 0.0;
 };
 
 enum class PlanStatus {

@@ -149,6 +149,12 @@ class YoubotModel {
   /// is perpendicular to that plane); `deviation_rad` (optional) gets the angle between the two.
   static Eigen::Vector3d projectApproach(const Eigen::Vector3d& tip, const Eigen::Vector3d& desired,
                                          double* deviation_rad = nullptr);
+  /// The same for the arm's plane at joint-5 `roll`, which passes tool.offset_m x sin(roll) beside the tip on
+  /// the forward branch (the backward one's plane lies the other way; inverse() filters it). Equal to
+  /// projectApproach() at roll 0. With the bracket turned up (roll near +-pi) the rod pushes above the wrist,
+  /// which is what reaches the top of a wall horizontally (docs/robot.md "Reach").
+  Eigen::Vector3d projectApproach(const Eigen::Vector3d& tip, const Eigen::Vector3d& desired, double roll,
+                                  double* deviation_rad) const;
 
  private:
   YoubotParams params_;

@@ -146,6 +146,8 @@ void addDemolish(CLI::App& app, Runner& run) {
     double tilt_view_margin = autonomy::DemolitionParams{}.tilt_view_margin_px;
     bool free_base = false;
     bool no_tube_check = false;
+    std::vector<double> approach_rolls = autonomy::DemolitionParams{}.approach_rolls_deg;
+    double unchecked_along_margin = autonomy::DemolitionParams{}.unchecked_along_margin_m;
     // The youBot's Kinect v1 has its tilt motor: the robot as it comes. SimRobotParams{} stays a fixed mount
     // (the library's robot is the one its caller describes); --camera-tilt-max 0 is that mount.
     double camera_tilt_max = autonomy::kKinectV1TiltRangeDeg;
@@ -175,6 +177,16 @@ void addDemolish(CLI::App& app, Runner& run) {
   cmd->add_flag("--no-tube-check", o->no_tube_check,
                 "take every registered pose as it is, without checking it on the fitted tubes (for comparison; "
                 "docs/autonomy.md, \"Tube check\")");
+  cmd->add_option("--approach-rolls", o->approach_rolls,
+                  "the pusher's joint-5 rolls to try, deg, in order (0: the rod below the wrist; 167: above it, for the "
+                  "top of a wall; 0 alone is the loop before session 22; docs/robot.md \"Reach\")")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--unchecked-along-margin", o->unchecked_along_margin,
+                  "m: while the tube check has not confirmed the base's position along the wall, the tubes along the "
+                  "wall count this much longer at each end (0: off; docs/autonomy.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.1));
   cmd->add_option("--wide-view-margin", o->wide_view_margin,
                   "measure a push from farther back when what it may take is not this many pixels inside the working view "
                   "(negative, the default: never; 4 is a good value, see docs/autonomy.md)")
@@ -236,6 +248,8 @@ void addDemolish(CLI::App& app, Runner& run) {
       dp.tilt_view_margin_px = o->tilt_view_margin;
       dp.base_on_floor = !o->free_base;
       dp.tube_check = !o->no_tube_check;
+      dp.approach_rolls_deg = o->approach_rolls;
+      dp.unchecked_along_margin_m = o->unchecked_along_margin;
       autonomy::DemolitionLoop loop(robot, dp, &robot);
       prepareRunFolder(o->out);
       std::optional<autonomy::DesignationRun> designation;
