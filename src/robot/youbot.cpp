@@ -154,6 +154,22 @@ ArmFk YoubotModel::forward(const JointVector& q) const {
   return fk;
 }
 
+namespace {
+// `desired` projected onto the vertical plane with horizontal normal `n` (unit; zero when `desired` is
+// along n), and the angle it turned by.
+Eigen::Vector3d ontoPlane(const Eigen::Vector3d& desired, const Eigen::Vector3d& n, double* deviation_rad) {
+  Eigen::Vector3d p = desired - desired.dot(n) * n;
+  const double len = p.norm();
+  if (len < 1e-12) {
+    if (deviation_rad) *deviation_rad = kPi / 2;
+    return Eigen::Vector3d::Zero();
+  }
+  p /= len;
+  if (deviation_rad) *deviation_rad = std::acos(std::min(1.0, std::max(-1.0, p.dot(desired.normalized()))));
+  return p;
+}
+}  // namespace
+
 Eigen::Vector3d YoubotModel::projectApproach(const Eigen::Vector3d& tip, const Eigen::Vector3d& desired,
                                              double* deviation_rad) {
   // Arm plane: vertical (contains base y) and through joint 1's axis (x = 0, z = joint1Forward()) and the tip.
@@ -166,15 +182,7 @@ Eigen::Vector3d YoubotModel::projectApproach(const Eigen::Vector3d& tip, const E
   }
   radial.normalize();
   n = Eigen::Vector3d(-radial.y(), 0.0, radial.x());
-  Eigen::Vector3d p = desired - desired.dot(n) * n;
-  const double len = p.norm();
-  if (len < 1e-12) {
-    if (deviation_rad) *deviation_rad = kPi / 2;
-    return Eigen::Vector3d::Zero();
-  }
-  p /= len;
-  if (deviation_rad) *deviation_rad = std::acos(std::min(1.0, std::max(-1.0, p.dot(desired.normalized()))));
-  return p;
+  return ontoPlane(desired, n, deviation_rad);
 }
 
 Eigen::Vector3d YoubotModel::projectApproach(const Eigen::Vector3d& tip, const Eigen::Vector3d& desired, double roll,
@@ -188,15 +196,7 @@ Eigen::Vector3d YoubotModel::projectApproach(const Eigen::Vector3d& tip, const E
   const double theta = std::atan2(-radial.x(), radial.y());
   const double psi = theta - std::atan2(side, std::sqrt(r0 * r0 - side * side));
   const Eigen::Vector3d n(std::cos(psi), 0.0, std::sin(psi));  // horizontal, across the plane (x = -sin, z = cos along)
-  Eigen::Vector3d p = desired - desired.dot(n) * n;
-  const double len = p.norm();
-  if (len < 1e-12) {
-    if (deviation_rad) *deviation_rad = kPi / 2;
-    return Eigen::Vector3d::Zero();
-  }
-  p /= len;
-  if (deviation_rad) *deviation_rad = std::acos(std::min(1.0, std::max(-1.0, p.dot(desired.normalized()))));
-  return p;
+  return ontoPlane(desired, n, deviation_rad);
 }
 
 IkResult YoubotModel::inverse(const Eigen::Vector3d& tip, const Eigen::Vector3d& approach, double roll) const {
