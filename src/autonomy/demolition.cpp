@@ -315,7 +315,8 @@ struct DemolitionLoop::Impl {
   std::vector<robot::Capsule> tube_capsules_unchecked;
   // Whether the pose the robot works from had its position along the wall checked on the tubes (a tube
   // across the wall in view, onTubes), or is the survey's. A registration's error along the wall is what the
-  // plane and the floor do not hold (up to 39 mm on the 1.0 x 0.6 m wall, session 22).
+  // plane and the floor do not hold (registered up to 35 mm, dead-reckoned 39 mm, on the 1.0 x 0.6 m wall,
+  // session 22).
   bool along_checked = true;
   const std::vector<robot::Capsule>& tubeObstacles() const {
     return along_checked ? tube_capsules : tube_capsules_unchecked;

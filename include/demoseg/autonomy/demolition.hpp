@@ -186,8 +186,8 @@ struct DemolitionParams {
   /// Where that check had no say (no tube across the wall in view) or was off, or the pose is dead-reckoned,
   /// the pose's position along the wall is unchecked, and the tubes along the wall are taken this much longer
   /// at each end by the contact checks and the planner. Registration's error along the wall, which the
-  /// plane and the floor do not hold, reached 22-39 mm late in the task on the 1.0 x 0.6 m wall (session 22,
-  /// p90 7 mm), and twice the tool met a horizontal tube's end that way. 0: off.
+  /// plane and the floor do not hold, reached 22-35 mm late in the task on the 1.0 x 0.6 m wall (session 22,
+  /// registered poses, p90 7 mm), and twice the tool met a horizontal tube's end that way. 0: off.
   double unchecked_along_margin_m = 0.03;
   TubeCheckParams tube_check_params;
   /// Opt-in (off by default, see docs/autonomy.md): a push whose brick, its neighbours in the course and
