@@ -236,6 +236,8 @@ void DemolitionParams::validate() const {
   }
   if (approach_rolls_deg.empty()) fail("approach_rolls_deg must not be empty");
   if (!(unchecked_along_margin_m >= 0 && unchecked_along_margin_m <= 0.1)) fail("unchecked_along_margin_m must be in [0, 0.1]");
+  if (!(resurvey_face_max_m >= 0 && resurvey_face_max_m <= 0.1 && resurvey_face_max_deg >= 0 && resurvey_face_max_deg <= 10))
+    fail("resurvey_face_max_m must be in [0, 0.1] and resurvey_face_max_deg in [0, 10]");
   for (double r : approach_rolls_deg) {
     if (!(std::abs(r) <= 180)) fail("each approach roll (approach_rolls_deg) must be in [-180, 180] deg");
   }
@@ -552,8 +554,10 @@ struct DemolitionLoop::Impl {
   // `refine`: with tube_check_params.refine_m > 0 (off by default) a consistent pose is refined along the
   // wall on the tubes too (registrations to the reference; not the same-pose pairs, whose poses are meant to
   // be their anchor's). `refused`: why, when it returns nothing.
+  // `kept`: the caller has no better pose and keeps this one whatever the tubes say (a dead-reckoned one);
+  // a contradiction is then logged as such, not as a refusal.
   std::optional<Pose> onTubes(const Frame& f, const Pose& T_model_cam, const char* what, bool refine,
-                              std::string* refused = nullptr) {
+                              std::string* refused = nullptr, bool kept = false) {
     along_checked = false;
     if (!p.tube_check || tube_capsules.empty() || !surveyed) return T_model_cam;
     // The pose as it would be used: on the survey's floor.
@@ -582,9 +586,13 @@ struct DemolitionLoop::Impl {
     }
     std::snprintf(buf, sizeof buf,
                   "snapshot %d, %s: %d of %d samples on the tubes' axes saw past them and no shift along the wall "
-                  "within %.0f mm explains them: not a pose to work from",
-                  stamps, what, v.at_pose.contradict, v.at_pose.evaluable(), 1e3 * p.tube_check_params.search_m);
-    if (report) ++report->tube_rejected, report->tube_events.push_back(buf);
+                  "within %.0f mm explains them%s",
+                  stamps, what, v.at_pose.contradict, v.at_pose.evaluable(), 1e3 * p.tube_check_params.search_m,
+                  kept ? "; kept, as there is no other" : ": not a pose to work from");
+    if (report) {
+      if (!kept) ++report->tube_rejected;
+      report->tube_events.push_back(buf);
+    }
     if (refused) *refused = buf;
     return std::nullopt;
   }
@@ -664,6 +672,14 @@ struct DemolitionLoop::Impl {
         f.odometry_fault = true;
         *why += "; the odometry disagrees with the commanded move by " + std::to_string(int(std::lround(1e3 * off))) +
                 " mm (more than " + std::to_string(int(std::lround(1e3 * tol))) + " mm): no pose to dead-reckon on";
+      }
+      // Where tubes across the wall are in view they measure a dead-reckoned pose's drift along the wall as
+      // they do a registration's slide: held-out seed 25 of the 1.0 x 0.6 m wall (session 22) dead-reckoned
+      // two sub-tasks 40 and 47 mm off along the wall with both its vertical tubes in view.
+      if (!by_odometry && !f.odometry_fault) {
+        if (const std::optional<Pose> T = onTubes(f, f.T_model_cam, "dead-reckoned pose", false, nullptr, true)) {
+          setMovedPose(f, *T);
+        }
       }
     }
     commanded = Pose::Identity();
@@ -1712,6 +1728,46 @@ struct DemolitionLoop::Impl {
 
   // ---- the loop ----------------------------------------------------------------------------------------
   // `retakes` counts the degraded views it looked at again (the sub-task's log that needed it).
+  // A dead-reckoned frame's pose put where its own view of the face (a RANSAC plane of that frame alone)
+  // says, against the survey's plane: turned about the floor's vertical through the camera and moved along
+  // the wall's normal; the floor holds its height and tilt. Nothing (with why in `what`) when the view has
+  // no face, or the correction is beyond the odometry's (resurvey_face_max_m, resurvey_face_max_deg).
+  std::optional<Pose> onFace(const Frame& f, std::string* what) const {
+    PropagatorParams pp = makeParams(p);
+    pp.setSeed(p.seed + 7);
+    Propagator single(pp);
+    FrameResult r;
+    try {
+      r = single.process(cropped(f.snap.depth, wf.front(f.T_model_cam.translation()) + 0.5, f.snap.camera.depth_scale),
+                         f.snap.camera);
+    } catch (const DataError& e) {
+      *what = std::string("no face plane: ") + e.what();
+      return std::nullopt;
+    }
+    const Plane seen = r.plane.transformed(f.T_model_cam);
+    const Eigen::Vector3d up = T_model_base_survey.linear() * Eigen::Vector3d(0, -1, 0);
+    const auto flat = [&](Eigen::Vector3d v) {
+      v -= v.dot(up) * up;
+      return Eigen::Vector3d(v.normalized());
+    };
+    const Eigen::Vector3d ns = seen.normal().dot(wf.n) < 0 ? Eigen::Vector3d(-seen.normal()) : seen.normal();
+    const Eigen::Vector3d hs = flat(ns), h0 = flat(wf.n);
+    const double yaw = std::atan2(up.dot(hs.cross(h0)), hs.dot(h0));
+    const Eigen::Vector3d c = f.T_model_cam.translation();
+    const double shift = std::abs(seen.signedDistance(c)) - wf.front(c);  // seen farther: the camera is
+    char buf[140];
+    std::snprintf(buf, sizeof buf, "its view of the face moved it %.1f mm along the normal and turned it %.2f deg",
+                  1e3 * shift, yaw / kDeg);
+    *what = buf;
+    if (!(std::abs(shift) <= p.resurvey_face_max_m && std::abs(yaw) <= p.resurvey_face_max_deg * kDeg)) return std::nullopt;
+    Pose C = Pose::Identity();
+    C.linear() = Eigen::AngleAxisd(yaw, up).toRotationMatrix();
+    C.translation() = c - C.linear() * c;
+    Pose T = Pose::Identity();
+    T.translation() = shift * wf.n;
+    return T * C * f.T_model_cam;
+  }
+
   bool resurvey(std::string* why, int* retakes, bool* chained) {
     if (resurveys >= p.max_resurveys) return false;
     ++resurveys;
@@ -1743,6 +1799,25 @@ struct DemolitionLoop::Impl {
     if (last.result.status == FrameStatus::Degraded) {
       *why = "re-survey " + std::to_string(resurveys) + " stayed degraded: " + last.result.message;
       return false;
+    }
+    // Neither: the re-survey's view holds every tube the survey fitted and the face that stands. Put on the
+    // face (its standoff and heading), then checked and re-localised along the wall on the tubes, the pose is
+    // measured in every direction but by ICP: the floor holds its height and tilt, the face its standoff and
+    // heading, the tubes its place along the wall.
+    if (last.dead_reckoned && !last.odometry_fault) {
+      std::string face;
+      const std::optional<Pose> Tf = onFace(last, &face);
+      const std::optional<Pose> Tt = Tf ? onTubes(last, *Tf, "re-survey on the face", false) : Tf;
+      if (Tt && along_checked) {
+        repose(last, *Tt, false, true);
+        if (report) {
+          report->tube_events.push_back("snapshot " + std::to_string(last.stamp) + ", re-survey " + std::to_string(resurveys) +
+                                        ": registered neither to the reference nor by chain; placed on the face (" + face +
+                                        ") and the tubes instead");
+        }
+      } else {
+        *why += "; on the face and the tubes: " + (Tf ? std::string(along_checked ? "" : "no tube across the wall confirms it; ") + face : face);
+      }
     }
     if (last.dead_reckoned) {
       *why = "re-survey " + std::to_string(resurveys) + " did not register either: " + *why;

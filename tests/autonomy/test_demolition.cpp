@@ -140,6 +140,12 @@ TEST_CASE("bad situations end with a clear status, never a collision or a hang",
       bad.unchecked_along_margin_m = margin;
       CHECK_THROWS_WITH(autonomy::DemolitionLoop(robot, bad), Catch::Contains("unchecked_along_margin_m"));
     }
+    for (const auto& [m, deg] : {std::pair<double, double>{-0.01, 1.0}, {0.2, 1.0}, {0.03, 20.0}, {std::nan(""), 1.0}}) {
+      autonomy::DemolitionParams bad;
+      bad.resurvey_face_max_m = m;
+      bad.resurvey_face_max_deg = deg;
+      CHECK_THROWS_WITH(autonomy::DemolitionLoop(robot, bad), Catch::Contains("resurvey_face_max"));
+    }
     autonomy::DemolitionParams bad_tubes;
     bad_tubes.tube_check_params.refine_m = 1.0;  // beyond the search
     CHECK_THROWS_WITH(autonomy::DemolitionLoop(robot, bad_tubes), Catch::Contains("refine_m"));

@@ -189,6 +189,12 @@ struct DemolitionParams {
   /// plane and the floor do not hold, reached 22-35 mm late in the task on the 1.0 x 0.6 m wall (session 22,
   /// registered poses, p90 7 mm), and twice the tool met a horizontal tube's end that way. 0: off.
   double unchecked_along_margin_m = 0.03;
+  /// A re-survey that registers neither to the reference nor by chain is placed on what its view measures
+  /// without ICP: its dead-reckoned pose turned and moved so that its own view of the face lies on the
+  /// survey's plane (by at most these: the odometry's drift over a few sub-tasks), then checked and
+  /// re-localised along the wall on the tubes across it, which the re-survey's view holds; the floor holds
+  /// the height. Without a tube across the wall to confirm it, the re-survey fails as before. 0: never moved.
+  double resurvey_face_max_m = 0.03, resurvey_face_max_deg = 2.0;
   TubeCheckParams tube_check_params;
   /// Opt-in (off by default, see docs/autonomy.md): a push whose brick, its neighbours in the course and
   /// the course above (what the push may take or make fall) are not all this many pixels inside the working
