@@ -1727,7 +1727,6 @@ struct DemolitionLoop::Impl {
   }
 
   // ---- the loop ----------------------------------------------------------------------------------------
-  // `retakes` counts the degraded views it looked at again (the sub-task's log that needed it).
   // A dead-reckoned frame's pose put where its own view of the face (a RANSAC plane of that frame alone)
   // says, against the survey's plane: turned about the floor's vertical through the camera and moved along
   // the wall's normal; the floor holds its height and tilt. Nothing (with why in `what`) when the view has
@@ -1754,7 +1753,8 @@ struct DemolitionLoop::Impl {
     const Eigen::Vector3d hs = flat(ns), h0 = flat(wf.n);
     const double yaw = std::atan2(up.dot(hs.cross(h0)), hs.dot(h0));
     const Eigen::Vector3d c = f.T_model_cam.translation();
-    const double shift = std::abs(seen.signedDistance(c)) - wf.front(c);  // seen farther: the camera is
+    // The face seen farther than the survey's plane says: the camera stands farther out.
+    const double shift = std::abs(seen.signedDistance(c)) - wf.front(c);
     char buf[140];
     std::snprintf(buf, sizeof buf, "its view of the face moved it %.1f mm along the normal and turned it %.2f deg",
                   1e3 * shift, yaw / kDeg);
@@ -1768,6 +1768,7 @@ struct DemolitionLoop::Impl {
     return T * C * f.T_model_cam;
   }
 
+  // `retakes` counts the degraded views it looked at again (the sub-task's log that needed it).
   bool resurvey(std::string* why, int* retakes, bool* chained) {
     if (resurveys >= p.max_resurveys) return false;
     ++resurveys;
