@@ -30,10 +30,7 @@ using namespace demoseg;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+using bench::median;
 
 struct Run {
   double segmented = 0, dropped = 0, cpu_percent = 0, cpu_ms_per_cloud = 0, peak_rss_mb = 0;

@@ -17,11 +17,9 @@
 
 using namespace demoseg;
 
+using bench::median;
+
 namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
 template <class F>
 double timeUs(F&& f) {
   const auto t0 = std::chrono::steady_clock::now();

@@ -1817,7 +1817,8 @@ struct DemolitionLoop::Impl {
                                         ") and the tubes instead");
         }
       } else {
-        *why += "; on the face and the tubes: " + (Tf ? std::string(along_checked ? "" : "no tube across the wall confirms it; ") + face : face);
+        // A face pose the tubes did not confirm: none across the wall in view, or they contradict it.
+        *why += "; on the face and the tubes: " + std::string(Tf ? "no tube across the wall confirms it; " : "") + face;
       }
     }
     if (last.dead_reckoned) {
